@@ -33,6 +33,7 @@ struct MissionParams {
   double yaw_rad{0.0};           // fixed heading
   bool land{true};               // descend to the start height at the end
   double hold_s{2.0};            // figure8, goal: hover after take-off and before landing
+  double ground_idle_s{0.0};     // rest on the ground, armed, before take-off (static start for an estimator)
   std::vector<Waypoint> waypoints;
   Figure8Params figure8;
   Waypoint goal;
@@ -44,6 +45,7 @@ struct MissionParams {
     v("yaw_rad", yaw_rad, InRange(-M_PI, M_PI));
     v("land", land);
     v("hold_s", hold_s, NonNegative());
+    v("ground_idle_s", ground_idle_s, NonNegative());
     v("waypoints", waypoints);
     v("figure8", figure8);
     v("goal", goal);

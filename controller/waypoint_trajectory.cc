@@ -5,6 +5,7 @@ namespace murk::controller {
 WaypointTrajectory::WaypointTrajectory(const Eigen::Vector3d& start_W, const MissionParams& mission)
     : yaw_rad_(mission.yaw_rad) {
   std::vector<std::pair<Eigen::Vector3d, double>> points;  // (position, hold)
+  if (mission.ground_idle_s > 0) points.emplace_back(start_W, mission.ground_idle_s);
   for (const auto& w : mission.waypoints) points.emplace_back(w.position_m, w.hold_s);
   if (mission.land) {
     const Eigen::Vector3d last = points.empty() ? start_W : points.back().first;

@@ -75,9 +75,9 @@ struct ThermalCameraParams {
   double counts_per_K{30.0};           // responsivity at reference_temperature_c
   double reference_temperature_c{20.0};
   double reference_counts{8000.0};     // counts of a blackbody at the reference
-  double fpn_gain_sigma{0.005};        // per-pixel gain spread (fraction)
-  double fpn_offset_sigma_counts{2.0};
-  double fpn_column_sigma_counts{1.0};
+  double fpn_gain_sigma{0.001};        // residual per-pixel gain spread (fraction)
+  double fpn_offset_sigma_counts{0.5};  // residual after an FFC: ≈ NETD/√(frames averaged)
+  double fpn_column_sigma_counts{0.2};
   double drift_counts_per_rt_s{2.0};   // offset random walk between FFCs
   double ffc_period_s{120.0};          // 0: no automatic FFC
   double ffc_duration_s{0.4};          // output frozen for this long

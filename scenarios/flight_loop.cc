@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "controller/figure8_trajectory.h"
@@ -46,6 +47,7 @@ std::unique_ptr<controller::Trajectory> MakeReference(const controller::MissionP
   up.waypoints = {{c, mission.hold_s}};
   MissionParams down = mission;
   down.land = false;
+  down.ground_idle_s = 0.0;
   down.waypoints = {{c, mission.hold_s}};
   if (mission.land) down.waypoints.push_back({Eigen::Vector3d(c.x(), c.y(), rest_W.z()), 0.0});
   auto sequence = std::make_unique<controller::TrajectorySequence>();
@@ -102,6 +104,8 @@ void FlightLoop::ApplyEvents(std::int64_t t_ns) {
     if (!e.lights_off.empty()) world_.SetLights(e.lights_off, false);
     if (!e.lights_on.empty()) world_.SetLights(e.lights_on, true);
     if (e.ffc && cameras_) cameras_->ForceFfc(t_ns);
+    if (!e.camera_off.empty()) cameras_off_.insert(e.camera_off);
+    if (!e.camera_on.empty()) cameras_off_.erase(e.camera_on);
   }
 }
 
@@ -109,7 +113,12 @@ StepEvents FlightLoop::Step() {
   StepEvents events;
   const std::int64_t t_ns = world_.time_ns();
   ApplyEvents(t_ns);
-  if (cameras_) events.frames = cameras_->Step(world_);
+  if (cameras_) {
+    events.frames = cameras_->Step(world_);
+    events.frames.erase(std::remove_if(events.frames.begin(), events.frames.end(),
+                                       [&](const sim::CameraFrame& f) { return cameras_off_.count(f.image.camera) > 0; }),
+                        events.frames.end());
+  }
   const double t_s = ToSeconds(t_ns);
   const VehicleState state = world_.State();
 

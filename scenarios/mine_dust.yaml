@@ -14,6 +14,7 @@ obscurants:
   dust: {enabled: true, background_particles: 2500, lift_rate_per_s: 5000}
 mission:
   cruise_speed_mps: 1.0
+  ground_idle_s: 1.5           # static start: the filter initialises on the ground
   waypoints:
     - {position_m: [0.0, 0.0, 1.2], hold_s: 3.0}
     - {position_m: [10.0, 0.0, 1.2]}

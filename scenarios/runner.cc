@@ -18,7 +18,9 @@
 #include <vector>
 
 #include "controller/attitude_controller.h"
+#include "scenarios/estimator_run.h"
 #include "scenarios/flight_loop.h"
+#include "scenarios/trajectory_metrics.h"
 #include "sim/image_view.h"
 
 namespace murk {
@@ -46,15 +48,6 @@ constexpr double kRadToDeg = 180.0 / M_PI;
 template <class T>
 nlohmann::ordered_json OrNull(const std::optional<T>& v) {
   return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
-}
-
-// The q-quantile (0..1) of `values` by the nearest-rank rule.
-double Quantile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * values.size()));
-  const std::size_t i = std::min(values.size() - 1, rank > 0 ? rank - 1 : 0);
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(i), values.end());
-  return values[i];
 }
 
 }  // namespace
@@ -130,6 +123,12 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     }
   };
 
+  std::unique_ptr<EstimatorRun> estimator;
+  const auto& sensors = scenario.params.sensors;
+  if (scenario.params.estimator.ekf.enabled && scenario.params.HasCameras() &&
+      (sensors.visible.enabled || sensors.thermal.enabled))
+    estimator = std::make_unique<EstimatorRun>(scenario, loop.world().State(), partial);
+
   RunMetrics metrics;
   double sum_sq_error = 0.0;
   std::int64_t error_count = 0;
@@ -140,6 +139,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   try {
     while (!loop.done()) {
       const StepEvents ev = loop.Step();
+      if (estimator) estimator->OnStep(ev);
       for (const auto& frame : ev.frames) {
         (frame.image.camera == "visible" ? metrics.visible_frames : metrics.thermal_frames) += 1;
         if (frame.image.frozen) ++metrics.thermal_frozen_frames;
@@ -215,7 +215,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     metrics.mpc_fallbacks = fallbacks;
   }
 
-  const nlohmann::ordered_json j = {
+  if (estimator) metrics.estimator = estimator->Finish();
+  nlohmann::ordered_json j = {
       {"scenario", scenario.params.name},
       {"seed", scenario.params.seed},
       {"status", metrics.status},
@@ -240,6 +241,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       {"grid_path_length_m", OrNull(metrics.grid_path_length_m)},
       {"path_length_ratio", OrNull(metrics.path_length_ratio)},
   };
+  if (metrics.estimator) j.update(metrics.estimator->ToJson());
   WriteText(partial / "metrics.json", j.dump(2) + "\n");
   gt_csv.reset();
   gt_tum.reset();

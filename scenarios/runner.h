@@ -6,6 +6,7 @@
 //   control.csv      reference, state and command at every control tick
 //   frames/          sample camera frames (output.frames_every_s)
 //   video.mp4        visible | thermal side by side (output.video)
+//   estimate.tum, estimator.csv, estimator.log   the filter (scenarios/estimator_run.h)
 //   metrics.json     see RunMetrics
 // The bundle is written into "<out>.partial-<pid>" and renamed to <out> only
 // when complete, so a folder named <out> is always a whole run.
@@ -15,6 +16,7 @@
 #include <optional>
 #include <string>
 
+#include "scenarios/estimator_run.h"
 #include "scenarios/scenario.h"
 
 namespace murk {
@@ -47,6 +49,8 @@ struct RunMetrics {
   std::optional<double> path_length_m;
   std::optional<double> grid_path_length_m;
   std::optional<double> path_length_ratio;
+  // Scenarios with cameras and estimator.ekf.enabled: the filter's scores.
+  std::optional<EstimatorMetrics> estimator;
 };
 
 /// Called now and then with the simulated time and the run's end (s).

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "controller/attitude_controller.h"
+#include "estimator/ekf.h"
 #include "estimator/entropy_mask.h"
 #include "estimator/feature_candidates.h"
 #include "controller/linear_mpc.h"
@@ -42,12 +43,15 @@ struct SensorsParams {
 };
 
 /// Something that happens at a given time: lights switched by name prefix
-/// (a light group), or a forced thermal flat-field correction.
+/// (a light group), a forced thermal flat-field correction, or a camera
+/// that stops delivering frames (a dropout: cable, driver) and comes back.
 struct EventParams {
   double time_s{0.0};
   std::string lights_off;
   std::string lights_on;
   bool ffc{false};
+  std::string camera_off;  // "visible" or "thermal"
+  std::string camera_on;
 
   template <class V>
   void Visit(V& v) {
@@ -55,18 +59,22 @@ struct EventParams {
     v("lights_off", lights_off);
     v("lights_on", lights_on);
     v("ffc", ffc);
+    v("camera_off", camera_off, OneOf({"", "visible", "thermal"}));
+    v("camera_on", camera_on, OneOf({"", "visible", "thermal"}));
   }
 };
 
-/// `estimator:` the paper's landmark selection (the EKF joins later).
+/// `estimator:` the paper's landmark selection and the filter.
 struct EstimatorParams {
   estimator::EntropyMaskConfig entropy_mask;
   estimator::CornerParams corners;
+  estimator::EkfParams ekf;
 
   template <class V>
   void Visit(V& v) {
     v("entropy_mask", entropy_mask);
     v("corners", corners);
+    v("ekf", ekf);
   }
 };
 

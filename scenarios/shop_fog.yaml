@@ -17,6 +17,7 @@ events:
   - {time_s: 0.0, lights_off: led}
 mission:
   cruise_speed_mps: 0.8
+  ground_idle_s: 1.5           # static start: the filter initialises on the ground
   waypoints:
     - {position_m: [3.0, 0.0, 1.5], hold_s: 3.0}
     - {position_m: [11.0, 0.0, 1.5], hold_s: 1.0}

@@ -22,9 +22,9 @@ thermal:
   counts_per_K: 30
   reference_temperature_c: 20
   reference_counts: 8000
-  fpn_gain_sigma: 0.005
-  fpn_offset_sigma_counts: 2
-  fpn_column_sigma_counts: 1
+  fpn_gain_sigma: 0.001
+  fpn_offset_sigma_counts: 0.5
+  fpn_column_sigma_counts: 0.2
   drift_counts_per_rt_s: 2.0
   ffc_period_s: 120
   ffc_duration_s: 0.4

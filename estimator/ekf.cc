@@ -1,0 +1,415 @@
+#include "estimator/ekf.h"
+
+#include <time.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include <opencv2/imgproc.hpp>
+
+#include "estimator/so3.h"
+
+namespace murk::estimator {
+namespace {
+
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+int CameraOf(const std::string& name) { return name == "thermal" ? 1 : 0; }
+const char* NameOf(int c) { return c == 1 ? "thermal" : "visible"; }
+
+cv::Mat MatOf(const Image& image) {
+  const int type = image.format == Image::Format::kMono16 ? CV_16U : CV_8U;
+  return cv::Mat(image.height, image.width, type, const_cast<std::uint8_t*>(image.data.data()));
+}
+
+bool AllFinite(const FilterState& x) {
+  bool ok = x.p_W.allFinite() && x.v_W.allFinite() && x.q_W_B.coeffs().allFinite() && x.b_a.allFinite() &&
+            x.b_g.allFinite();
+  for (const auto& l : x.landmarks) ok = ok && (!l.active || (std::isfinite(l.rho) && l.q_mu.coeffs().allFinite()));
+  return ok;
+}
+
+}  // namespace
+
+bool ProjectLandmark(const CameraModel& model, const LandmarkState& l, Eigen::Vector2d* uv,
+                     Eigen::Matrix2d* d_uv_d_mu) {
+  const Eigen::Vector3d mu = l.bearing();
+  Eigen::Matrix<double, 2, 3> J;
+  if (!model.Project(mu, uv, &J)) return false;
+  if (d_uv_d_mu) *d_uv_d_mu = J * (-Skew(mu) * l.Tangent());
+  return true;
+}
+
+double DOptimality(const Eigen::MatrixXd& covariance) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
+  if (llt.info() != Eigen::Success) return 0.0;
+  double log_det = 0.0;
+  for (int i = 0; i < covariance.rows(); ++i) log_det += 2.0 * std::log(llt.matrixL()(i, i));
+  return std::exp(log_det / static_cast<double>(covariance.rows()));
+}
+
+Ekf::Ekf(const EkfParams& params, const CameraRig& rig, const ImuNoiseParams& imu, const EntropyMaskConfig& mask,
+         const CornerParams& corners, const Eigen::Vector3d& start_p_W, double start_yaw_rad)
+    : params_(params), imu_(imu), corners_(corners), start_p_W_(start_p_W), start_yaw_(start_yaw_rad) {
+  noise_.imu = imu;
+  noise_.extrinsic_rotation_rad_rts = params.extrinsic_rotation_walk;
+  noise_.extrinsic_translation_m_rts = params.extrinsic_translation_walk;
+  noise_.bearing_rad_rts = params.bearing_walk;
+  noise_.inverse_depth_rts = params.inverse_depth_walk;
+  auto setup = [&](int c, bool enabled, const CameraIntrinsics& k, const CameraMount& mount,
+                   const EkfCameraParams& p, const EntropyMaskParams& mp) {
+    CameraRuntime& cam = cams_[static_cast<std::size_t>(c)];
+    cam.enabled = enabled;
+    cam.model = CameraModel(k);
+    cam.params = p;
+    cam.time_offset_s = mount.time_offset_s;
+    cam.mask = EntropyMaskTracker(mp, mask.enabled);
+    const Eigen::Isometry3d T = mount.T_B_C();
+    x_.cameras[static_cast<std::size_t>(c)].q_B_C = Eigen::Quaterniond(T.rotation()).normalized();
+    x_.cameras[static_cast<std::size_t>(c)].p_B_C = T.translation();
+  };
+  setup(0, rig.visible.enabled, rig.visible.intrinsics, rig.visible.mount, params.visible, mask.visible);
+  setup(1, rig.thermal.enabled, rig.thermal.intrinsics, rig.thermal.mount, params.thermal, mask.thermal);
+  x_.landmarks.assign(static_cast<std::size_t>(params.max_landmarks), LandmarkState{});
+  tracks_.assign(static_cast<std::size_t>(params.max_landmarks), Track{});
+  P_ = Eigen::MatrixXd::Zero(x_.dim(), x_.dim());
+}
+
+void Ekf::Log(std::int64_t t_ns, const std::string& text) { events_.push_back({t_ns, text}); }
+
+void Ekf::ResetCovariance() {
+  P_.setZero();
+  auto diag = [&](int k, double s) { P_.block<3, 3>(k, k).diagonal().setConstant(s * s); };
+  diag(kV, params_.initial_velocity_sigma);
+  P_(kTheta, kTheta) = P_(kTheta + 1, kTheta + 1) = params_.initial_tilt_sigma * params_.initial_tilt_sigma;
+  P_(kTheta + 2, kTheta + 2) = params_.initial_yaw_sigma * params_.initial_yaw_sigma;
+  diag(kBa, params_.initial_accel_bias_sigma);
+  diag(kBg, params_.initial_gyro_bias_sigma);
+  for (int c = 0; c < kCameras; ++c) {
+    if (!cams_[static_cast<std::size_t>(c)].params.estimate_extrinsics) continue;
+    diag(CameraIndex(c), params_.extrinsic_rotation_sigma);
+    diag(CameraIndex(c) + 3, params_.extrinsic_translation_sigma);
+  }
+}
+
+void Ekf::Initialize(std::int64_t t_ns) {
+  Eigen::Vector3d f = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
+  for (const auto& s : init_samples_) {
+    f += s.f_B;
+    w += s.omega_B;
+  }
+  f /= static_cast<double>(init_samples_.size());
+  w /= static_cast<double>(init_samples_.size());
+  // At rest f_B = R_W_Bᵀ·(0, 0, g): roll and pitch from its direction, yaw given.
+  const Eigen::Vector3d n = f.normalized();
+  const double roll = std::atan2(n.y(), n.z());
+  const double pitch = std::atan2(-n.x(), std::hypot(n.y(), n.z()));
+  x_.q_W_B = Eigen::AngleAxisd(start_yaw_, Eigen::Vector3d::UnitZ()) *
+             Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) * Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+  x_.p_W = start_p_W_;
+  x_.v_W.setZero();
+  x_.b_g = w;
+  x_.b_a.setZero();
+  ResetCovariance();
+  t_ns_ = t_ns;
+  initialized_ = true;
+  for (auto& cam : cams_) cam.last_active_ns = t_ns;
+  char text[160];
+  std::snprintf(text, sizeof text, "initialised from %zu static IMU samples: roll %.4f pitch %.4f rad, gyro bias %.2e %.2e %.2e rad/s",
+                init_samples_.size(), roll, pitch, w.x(), w.y(), w.z());
+  Log(t_ns, text);
+  init_samples_.clear();
+}
+
+void Ekf::AddImu(const ImuSample& sample) {
+  if (!initialized_) {
+    init_samples_.push_back(sample);
+    if (ToSeconds(sample.t_ns - init_samples_.front().t_ns) >= params_.init_duration_s) Initialize(sample.t_ns);
+    last_sample_ = sample;
+    return;
+  }
+  // The rate and specific force over (t_prev, t]: the mean of its two samples.
+  ImuSample held = sample;
+  if (last_sample_) {
+    held.omega_B = 0.5 * (sample.omega_B + last_sample_->omega_B);
+    held.f_B = 0.5 * (sample.f_B + last_sample_->f_B);
+  }
+  while (!queue_.empty()) {
+    const Image& front = queue_.front();
+    const std::int64_t t_exp = front.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(CameraOf(front.camera))].time_offset_s);
+    if (t_exp > sample.t_ns) break;
+    PropagateTo(t_exp, held);
+    ProcessImage(front);
+    queue_.pop_front();
+  }
+  PropagateTo(sample.t_ns, held);
+  last_sample_ = sample;
+}
+
+void Ekf::AddImage(const Image& image) {
+  const int c = CameraOf(image.camera);
+  if (!initialized_ || !cams_[static_cast<std::size_t>(c)].enabled) return;
+  const std::int64_t t_exp = image.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(c)].time_offset_s);
+  if (t_exp < t_ns_) {
+    Log(image.t_ns, std::string(image.camera) + ": image older than the filter, skipped");
+    return;
+  }
+  if (t_exp == t_ns_ && queue_.empty()) {
+    ProcessImage(image);
+    return;
+  }
+  auto exp_of = [&](const Image& im) {
+    return im.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(CameraOf(im.camera))].time_offset_s);
+  };
+  auto it = std::upper_bound(queue_.begin(), queue_.end(), t_exp,
+                             [&](std::int64_t t, const Image& im) { return t < exp_of(im); });
+  queue_.insert(it, image);
+}
+
+void Ekf::PropagateTo(std::int64_t t_ns, const ImuSample& held) {
+  if (t_ns <= t_ns_) return;
+  const double dt = ToSeconds(t_ns - t_ns_);
+  Transition tr;
+  const FilterState before = x_;
+  x_ = Propagate(before, held.omega_B, held.f_B, dt, &tr);
+  const std::array<bool, kCameras> online = {cams_[0].params.estimate_extrinsics, cams_[1].params.estimate_extrinsics};
+  PropagateCovariance(P_, before, tr, noise_, online);
+  t_ns_ = t_ns;
+}
+
+Odometry Ekf::Estimate() const {
+  Odometry o;
+  o.t_ns = t_ns_;
+  o.p_W = x_.p_W;
+  o.q_W_B = x_.q_W_B;
+  o.v_W = x_.v_W;
+  o.pose_covariance.topLeftCorner<3, 3>() = P_.block<3, 3>(kP, kP);
+  o.pose_covariance.topRightCorner<3, 3>() = P_.block<3, 3>(kP, kTheta);
+  o.pose_covariance.bottomLeftCorner<3, 3>() = P_.block<3, 3>(kTheta, kP);
+  o.pose_covariance.bottomRightCorner<3, 3>() = P_.block<3, 3>(kTheta, kTheta);
+  o.velocity_covariance = P_.block<3, 3>(kV, kV);
+  return o;
+}
+
+void Ekf::RemoveLandmark(int slot) {
+  x_.landmarks[static_cast<std::size_t>(slot)].active = false;
+  const int k = LandmarkIndex(slot);
+  P_.middleRows<3>(k).setZero();
+  P_.middleCols<3>(k).setZero();
+  tracks_[static_cast<std::size_t>(slot)] = Track{};
+}
+
+void Ekf::DropCamera(int camera, std::int64_t t_ns, const std::string& why) {
+  for (int i = 0; i < params_.max_landmarks; ++i)
+    if (x_.landmarks[static_cast<std::size_t>(i)].active && x_.landmarks[static_cast<std::size_t>(i)].camera == camera)
+      RemoveLandmark(i);
+  CameraRuntime& cam = cams_[static_cast<std::size_t>(camera)];
+  cam.dropped = true;
+  cam.last_candidates.clear();
+  Log(t_ns, std::string(NameOf(camera)) + ": " + why + ", its landmarks dropped");
+}
+
+bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
+  LandmarkState& l = x_.landmarks[static_cast<std::size_t>(slot)];
+  Track& track = tracks_[static_cast<std::size_t>(slot)];
+  const CameraRuntime& cam = cams_[static_cast<std::size_t>(camera)];
+  const int k = LandmarkIndex(slot);
+  const Eigen::Matrix2d P_mm = P_.block<2, 2>(k, k);
+  const Eigen::Matrix<double, 3, 2> N = l.Tangent();
+  const double var = cam.params.intensity_sigma * cam.params.intensity_sigma;
+  Eigen::Vector2d delta = Eigen::Vector2d::Zero(), r = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d H = Eigen::Matrix2d::Zero(), S = Eigen::Matrix2d::Identity();
+  PhotometricLinearization lin;
+  for (int it = 0; it < params_.max_iterations; ++it) {
+    // The iterate μ_i = μ̂ ⊞ δ_i; its Jacobian is taken in μ̂'s tangent (N).
+    LandmarkState li = l;
+    li.q_mu = ExpQ(N * delta) * l.q_mu;
+    Eigen::Vector2d uv;
+    Eigen::Matrix2d H_uv;
+    if (!ProjectLandmark(cam.model, li, &uv, &H_uv)) {
+      RemoveLandmark(slot);  // left the image
+      return false;
+    }
+    lin = LinearizePatch(pyramid, track.patch, uv, params_.patch, cam.params.huber_k);
+    if (!lin.valid) break;
+    H = lin.A * H_uv;
+    S = H * P_mm * H.transpose() + var * Eigen::Matrix2d::Identity();
+    r = -lin.b + H * delta;
+    const Eigen::Vector2d next = P_mm * H.transpose() * S.ldlt().solve(r);
+    const double step_px = (H_uv * (next - delta)).norm();
+    delta = next;
+    if (step_px < params_.iteration_tolerance_px) break;
+  }
+  const bool gated = lin.valid && r.dot(S.ldlt().solve(r)) <= params_.mahalanobis_gate &&
+                     lin.mean_abs_residual <= cam.params.max_mean_abs_residual;
+  if (!gated) {
+    if (++track.failures >= params_.max_failures) RemoveLandmark(slot);
+    return false;
+  }
+  const Eigen::MatrixXd K = P_.middleCols<2>(k) * H.transpose() * S.inverse();
+  x_ = BoxPlus(x_, K * r);
+  P_.noalias() -= K * S * K.transpose();
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  track.failures = 0;
+  const LandmarkState& updated = x_.landmarks[static_cast<std::size_t>(slot)];
+  if (!(updated.rho >= params_.min_inverse_depth && updated.rho <= params_.max_inverse_depth)) RemoveLandmark(slot);
+  return true;
+}
+
+void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& pyramid, FrameReport& report) {
+  CameraRuntime& cam = cams_[static_cast<std::size_t>(camera)];
+  const EntropyMask mask = cam.mask.Update(image);
+  std::vector<int> free_slots;
+  std::vector<double> rhos;
+  cv::Mat allowed = mask.PixelMask(image.size());
+  for (int i = 0; i < params_.max_landmarks; ++i) {
+    const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];
+    if (!l.active) {
+      free_slots.push_back(i);
+      continue;
+    }
+    if (l.camera != camera) continue;
+    rhos.push_back(l.rho);
+    Eigen::Vector2d uv;
+    if (cam.model.Project(l.bearing(), &uv))
+      cv::circle(allowed, cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y()))),
+                 static_cast<int>(cam.params.min_feature_distance_px), cv::Scalar(0), cv::FILLED);
+  }
+  if (free_slots.empty()) {
+    cam.last_candidates.clear();
+    return;
+  }
+  cam.last_candidates = DetectCorners(image, allowed, corners_, NameOf(camera));
+  std::vector<CornerCandidate> ranked = BestAcrossCameras({cams_[0].last_candidates, cams_[1].last_candidates}, corners_);
+  if (ranked.size() > free_slots.size()) ranked.resize(free_slots.size());
+  double rho0 = params_.initial_inverse_depth;
+  if (!rhos.empty()) {
+    std::nth_element(rhos.begin(), rhos.begin() + static_cast<std::ptrdiff_t>(rhos.size() / 2), rhos.end());
+    rho0 = rhos[rhos.size() / 2];
+  }
+  const double f = cam.model.intrinsics().fx;
+  std::size_t next_free = 0;
+  std::vector<cv::Point2f> taken;
+  const double d2_min = cam.params.min_feature_distance_px * cam.params.min_feature_distance_px;
+  for (const auto& c : ranked) {
+    if (c.camera != NameOf(camera)) continue;
+    bool near = false;  // keep new landmarks apart from each other too
+    for (const auto& q : taken) near = near || (c.uv.x - q.x) * (c.uv.x - q.x) + (c.uv.y - q.y) * (c.uv.y - q.y) < d2_min;
+    if (near) continue;
+    const int slot = free_slots[next_free];
+    Track track;
+    if (!ExtractPatch(pyramid, Eigen::Vector2d(c.uv.x, c.uv.y), params_.patch, &track.patch)) continue;
+    LandmarkState l;
+    l.active = true;
+    l.camera = camera;
+    SetBearing(l, cam.model.Unproject(Eigen::Vector2d(c.uv.x, c.uv.y)));
+    l.rho = rho0;
+    x_.landmarks[static_cast<std::size_t>(slot)] = l;
+    tracks_[static_cast<std::size_t>(slot)] = std::move(track);
+    const int k = LandmarkIndex(slot);
+    P_.middleRows<3>(k).setZero();
+    P_.middleCols<3>(k).setZero();
+    const double sb = params_.initial_bearing_sigma_px / f;
+    P_(k, k) = P_(k + 1, k + 1) = sb * sb;
+    P_(k + 2, k + 2) = params_.initial_inverse_depth_sigma * params_.initial_inverse_depth_sigma;
+    taken.push_back(c.uv);
+    ++report.inserted[static_cast<std::size_t>(camera)];
+    ++inserted_total_[static_cast<std::size_t>(camera)];
+    ++next_free;
+  }
+  // Taken candidates are not offered again by the next frame of the other camera.
+  cam.last_candidates.clear();
+}
+
+void Ekf::CheckHealth(std::int64_t t_ns) {
+  std::string why;
+  const double pos_sigma = std::sqrt(P_.block<3, 3>(kP, kP).diagonal().maxCoeff());
+  if (!AllFinite(x_) || !P_.allFinite())
+    why = "non-finite state or covariance";
+  else if (x_.v_W.norm() > params_.max_speed_m_s)
+    why = "speed " + std::to_string(x_.v_W.norm()) + " m/s";
+  else if (pos_sigma > params_.max_position_sigma_m)
+    why = "position sigma " + std::to_string(pos_sigma) + " m";
+  if (why.empty()) return;
+  diverged_ = true;
+  ++resets_;
+  Log(t_ns, "divergence (" + why + "): reset, pose kept, landmarks dropped");
+  for (int i = 0; i < params_.max_landmarks; ++i) RemoveLandmark(i);
+  if (!AllFinite(x_)) {
+    x_.p_W = last_good_.p_W;
+    x_.q_W_B = last_good_.q_W_B;
+    x_.v_W = last_good_.v_W;
+    x_.b_a = last_good_.b_a;
+    x_.b_g = last_good_.b_g;
+  }
+  if (x_.v_W.norm() > params_.max_speed_m_s) x_.v_W.setZero();
+  ResetCovariance();
+  P_.block<3, 3>(kP, kP).diagonal().setConstant(1.0);
+}
+
+void Ekf::ProcessImage(const Image& image) {
+  const double cpu0 = ThreadCpuMs();
+  const int c = CameraOf(image.camera);
+  CameraRuntime& cam = cams_[static_cast<std::size_t>(c)];
+  FrameReport report;
+  report.camera = image.camera;
+  const bool frozen = image.frozen || (cam.last_data.size() == image.data.size() && !image.data.empty() &&
+                                       std::memcmp(cam.last_data.data(), image.data.data(), image.data.size()) == 0);
+  cam.last_data = image.data;
+  if (frozen) {
+    if (!cam.suspended) Log(t_ns_, image.camera + ": frozen frame, updates suspended");
+    cam.suspended = true;
+    report.suspended = true;
+  } else {
+    if (cam.suspended) Log(t_ns_, image.camera + ": frames move again, updates resumed");
+    cam.suspended = false;
+    cam.dropped = false;
+    cam.last_active_ns = t_ns_;
+    const cv::Mat img = MatOf(image);
+    const ImagePyramid pyramid(img, params_.patch.last_level + 1);
+    for (int i = 0; i < params_.max_landmarks; ++i) {
+      const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];
+      if (!l.active || l.camera != c) continue;
+      if (UpdateLandmark(i, pyramid, c))
+        ++report.tracked[static_cast<std::size_t>(c)];
+      else
+        ++report.rejected;
+    }
+    InsertLandmarks(c, img, pyramid, report);
+  }
+  for (int o = 0; o < kCameras; ++o) {
+    CameraRuntime& other = cams_[static_cast<std::size_t>(o)];
+    if (other.enabled && !other.dropped && ToSeconds(t_ns_ - other.last_active_ns) > other.params.max_inactive_s)
+      DropCamera(o, t_ns_, "no usable frame for " + std::to_string(ToSeconds(t_ns_ - other.last_active_ns)) + " s");
+  }
+  CheckHealth(t_ns_);
+  if (!diverged_ || AllFinite(x_)) last_good_ = x_;
+  for (const auto& l : x_.landmarks)
+    if (l.active) ++report.active[static_cast<std::size_t>(l.camera)];
+  report.odometry = Estimate();
+  report.d_optimality = DOptimality(report.odometry.pose_covariance);
+  report.update_ms = ThreadCpuMs() - cpu0;
+  reports_.push_back(std::move(report));
+}
+
+std::vector<FrameReport> Ekf::TakeReports() {
+  std::vector<FrameReport> out;
+  out.swap(reports_);
+  return out;
+}
+
+std::vector<FilterEvent> Ekf::TakeEvents() {
+  std::vector<FilterEvent> out;
+  out.swap(events_);
+  return out;
+}
+
+}  // namespace murk::estimator

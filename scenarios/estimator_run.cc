@@ -1,0 +1,157 @@
+#include "scenarios/estimator_run.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "scenarios/trajectory_metrics.h"
+
+namespace murk {
+namespace {
+
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+std::FILE* Open(const std::filesystem::path& p) {
+  std::FILE* f = std::fopen(p.c_str(), "w");
+  if (!f) throw std::runtime_error(p.string() + ": cannot write");
+  return f;
+}
+
+double Yaw(const Eigen::Quaterniond& q) {
+  const Eigen::Matrix3d R = q.toRotationMatrix();
+  return std::atan2(R(1, 0), R(0, 0));
+}
+
+CameraRig RigOf(const SensorsParams& s) { return CameraRig{s.visible, s.thermal}; }
+
+}  // namespace
+
+nlohmann::ordered_json EstimatorMetrics::ToJson() const {
+  return {{"final_position_error_m", final_position_error_m},
+          {"distance_m", distance_m},
+          {"drift_percent", drift_percent},
+          {"ate_rmse_m", ate_rmse_m},
+          {"nees_position_mean", nees_position_mean},
+          {"features_inserted", features_inserted},
+          {"features_inserted_visible", features_inserted_visible},
+          {"features_inserted_thermal", features_inserted_thermal},
+          {"dopt_final", dopt_final},
+          {"estimator_cpu_fraction", estimator_cpu_fraction},
+          {"estimator_ms_p99", estimator_ms_p99},
+          {"diverged", diverged},
+          {"resets", resets}};
+}
+
+EstimatorRun::EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder)
+    : ekf_(scenario.params.estimator.ekf, RigOf(scenario.params.sensors), scenario.params.sensors.imu,
+           scenario.params.estimator.entropy_mask, scenario.params.estimator.corners, start.p_W_B, Yaw(start.q_W_B)) {
+  tum_ = Open(folder / "estimate.tum");
+  csv_ = Open(folder / "estimator.csv");
+  log_ = Open(folder / "estimator.log");
+  std::fputs("# timestamp tx ty tz qx qy qz qw\n", tum_);
+  std::fputs(
+      "#timestamp [ns],camera,suspended,tracked_visible,tracked_thermal,active_visible,active_thermal,"
+      "inserted_visible,inserted_thermal,rejected,d_optimality,update_ms,p_x [m],p_y [m],p_z [m],"
+      "q_w,q_x,q_y,q_z,v_x [m s^-1],v_y [m s^-1],v_z [m s^-1],sigma_p_x [m],sigma_p_y [m],sigma_p_z [m],"
+      "error_p [m],nees_p\n",
+      csv_);
+}
+
+EstimatorRun::~EstimatorRun() {
+  for (std::FILE* f : {tum_, csv_, log_})
+    if (f) std::fclose(f);
+}
+
+void EstimatorRun::OnStep(const StepEvents& ev) {
+  const double cpu0 = ThreadCpuMs();
+  if (ev.imu) ekf_.AddImu(*ev.imu);
+  for (const auto& f : ev.frames) ekf_.AddImage(f.image);
+  cpu_ms_ += ThreadCpuMs() - cpu0;
+  if (ev.groundtruth) {
+    const VehicleState& s = ev.groundtruth->truth.state;
+    recent_truth_.push_back(*ev.groundtruth);
+    if (recent_truth_.size() > 64) recent_truth_.pop_front();
+    if (ekf_.initialized()) {
+      if (last_true_p_) distance_m_ += (s.p_W_B - *last_true_p_).norm();
+      last_true_p_ = s.p_W_B;
+      last_truth_ = s;
+    }
+  }
+  for (const auto& e : ekf_.TakeEvents()) std::fprintf(log_, "%.6f %s\n", ToSeconds(e.t_ns), e.text.c_str());
+  Consume(ekf_.TakeReports());
+  if (ev.imu && ekf_.initialized()) {
+    const estimator::Odometry o = ekf_.Estimate();
+    std::fprintf(tum_, "%.9f %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", ToSeconds(o.t_ns), o.p_W.x(), o.p_W.y(),
+                 o.p_W.z(), o.q_W_B.x(), o.q_W_B.y(), o.q_W_B.z(), o.q_W_B.w());
+    if (!first_estimate_ns_) first_estimate_ns_ = o.t_ns;
+    run_s_ = ToSeconds(o.t_ns - *first_estimate_ns_);
+  }
+}
+
+void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
+  for (const auto& r : reports) {
+    const estimator::Odometry& o = r.odometry;
+    // Ground truth at the frame's time: linear between the IMU ticks around it.
+    std::optional<Eigen::Vector3d> p_true;
+    for (std::size_t k = 1; k < recent_truth_.size() && !p_true; ++k) {
+      const VehicleState& a = recent_truth_[k - 1].truth.state;
+      const VehicleState& b = recent_truth_[k].truth.state;
+      if (a.t_ns <= o.t_ns && o.t_ns <= b.t_ns)
+        p_true = a.p_W_B + (b.p_W_B - a.p_W_B) * (static_cast<double>(o.t_ns - a.t_ns) /
+                                                  static_cast<double>(std::max<std::int64_t>(1, b.t_ns - a.t_ns)));
+    }
+    double err = NAN, nees = NAN;
+    const Eigen::Matrix3d Pp = o.pose_covariance.topLeftCorner<3, 3>();
+    if (p_true) {
+      err = (o.p_W - *p_true).norm();
+      nees = PositionNees(o.p_W, *p_true, Pp);
+      if (std::isfinite(nees)) {
+        nees_sum_ += nees;
+        ++nees_count_;
+      }
+      est_positions_.push_back(o.p_W);
+      true_positions_.push_back(*p_true);
+    }
+    frame_ms_.push_back(r.update_ms);
+    dopt_last_ = r.d_optimality;
+    std::fprintf(csv_,
+                 "%lld,%s,%d,%d,%d,%d,%d,%d,%d,%d,%.6g,%.4f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,"
+                 "%.6g,%.6g,%.6g,%.6g,%.6g\n",
+                 static_cast<long long>(o.t_ns), r.camera.c_str(), r.suspended ? 1 : 0, r.tracked[0], r.tracked[1],
+                 r.active[0], r.active[1], r.inserted[0], r.inserted[1], r.rejected, r.d_optimality, r.update_ms,
+                 o.p_W.x(), o.p_W.y(), o.p_W.z(), o.q_W_B.w(), o.q_W_B.x(), o.q_W_B.y(), o.q_W_B.z(), o.v_W.x(),
+                 o.v_W.y(), o.v_W.z(), std::sqrt(Pp(0, 0)), std::sqrt(Pp(1, 1)), std::sqrt(Pp(2, 2)), err, nees);
+  }
+}
+
+EstimatorMetrics EstimatorRun::Finish() {
+  EstimatorMetrics m;
+  if (ekf_.initialized()) {
+    m.final_position_error_m = (ekf_.Estimate().p_W - last_truth_.p_W_B).norm();
+  }
+  m.distance_m = distance_m_;
+  m.drift_percent = distance_m_ > 0 ? 100.0 * m.final_position_error_m / distance_m_ : 0.0;
+  m.ate_rmse_m = AbsoluteTrajectoryError(est_positions_, true_positions_);
+  m.nees_position_mean = nees_count_ ? nees_sum_ / nees_count_ : 0.0;
+  m.features_inserted_visible = ekf_.inserted_total(0);
+  m.features_inserted_thermal = ekf_.inserted_total(1);
+  m.features_inserted = m.features_inserted_visible + m.features_inserted_thermal;
+  m.dopt_final = dopt_last_;
+  m.estimator_cpu_fraction = run_s_ > 0 ? 1e-3 * cpu_ms_ / run_s_ : 0.0;
+  m.estimator_ms_p99 = Quantile(frame_ms_, 0.99);
+  m.diverged = ekf_.diverged();
+  m.resets = ekf_.resets();
+  for (std::FILE** f : {&tum_, &csv_, &log_}) {
+    std::fclose(*f);
+    *f = nullptr;
+  }
+  return m;
+}
+
+}  // namespace murk

@@ -1,0 +1,73 @@
+// The estimator's part of a run: feeds the filter the run's IMU samples and
+// images, writes
+//   estimate.tum    the estimate at IMU rate (TUM: t x y z qx qy qz qw)
+//   estimator.csv   one row per processed image (FrameReport)
+//   estimator.log   the filter's events (initialisation, suspensions, resets)
+// and scores it against ground truth (scenarios/trajectory_metrics.h).
+#pragma once
+
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
+
+#include "estimator/ekf.h"
+#include "scenarios/flight_loop.h"
+#include "scenarios/scenario.h"
+
+namespace murk {
+
+struct EstimatorMetrics {
+  double final_position_error_m{0.0};
+  double distance_m{0.0};              // length of the true path while the filter ran
+  double drift_percent{0.0};           // 100 · final error / distance
+  double ate_rmse_m{0.0};              // posyaw-aligned, at the image rate
+  double nees_position_mean{0.0};
+  int features_inserted{0};
+  int features_inserted_visible{0};
+  int features_inserted_thermal{0};
+  double dopt_final{0.0};
+  double estimator_cpu_fraction{0.0};  // estimator CPU s per simulated s
+  double estimator_ms_p99{0.0};        // per processed image
+  bool diverged{false};
+  int resets{0};
+
+  /// The keys above, as metrics.json holds them.
+  nlohmann::ordered_json ToJson() const;
+};
+
+class EstimatorRun {
+ public:
+  /// Starts the filter with the take-off pose `start` (the world frame).
+  EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder);
+  ~EstimatorRun();
+
+  /// One physics step's IMU sample (with its ground truth) and frames.
+  void OnStep(const StepEvents& events);
+  EstimatorMetrics Finish();
+
+ private:
+  void Consume(const std::vector<estimator::FrameReport>& reports);
+
+  estimator::Ekf ekf_;
+  std::FILE* tum_{nullptr};
+  std::FILE* csv_{nullptr};
+  std::FILE* log_{nullptr};
+  std::deque<GroundTruthRow> recent_truth_;  // to pair reports with truth
+  std::optional<Eigen::Vector3d> last_true_p_;
+  std::vector<Eigen::Vector3d> est_positions_, true_positions_;
+  std::vector<double> frame_ms_;
+  double nees_sum_{0.0};
+  int nees_count_{0};
+  double cpu_ms_{0.0};
+  std::optional<std::int64_t> first_estimate_ns_;
+  double run_s_{0.0};  // simulated time the filter has run
+  double distance_m_{0.0};
+  double dopt_last_{0.0};
+  VehicleState last_truth_;
+};
+
+}  // namespace murk

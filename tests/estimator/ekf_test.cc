@@ -1,0 +1,150 @@
+// The whole filter on a synthetic flight: a camera in front of a textured
+// wall, exact IMU samples (plus the configured noise), images rendered by
+// ray casting.  No simulator: this isolates the filter's own behaviour.
+#include "estimator/ekf.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "estimator/so3.h"
+
+namespace murk::estimator {
+namespace {
+
+constexpr double kWallX = 4.0;  // the wall: the plane x = 4 m, facing −x
+
+struct Pose {
+  Eigen::Vector3d p;
+  Eigen::Matrix3d R;
+};
+
+// A smooth flight that starts after 1 s at rest: sinusoids in position and attitude.
+Pose TrueAt(double t) {
+  const double s = std::max(0.0, t - 1.0);
+  Pose x;
+  x.p = Eigen::Vector3d(0.0, 0.0, 1.0) +
+        Eigen::Vector3d(0.4 * (1 - std::cos(0.8 * s)), 0.6 * (1 - std::cos(0.6 * s)), 0.3 * (1 - std::cos(1.1 * s)));
+  const Eigen::Vector3d rpy(0.05 * std::sin(0.9 * s), 0.04 * std::sin(0.7 * s), 0.15 * std::sin(0.5 * s));
+  x.R = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+            .toRotationMatrix();
+  return x;
+}
+
+ImuSample ImuAt(double t, std::mt19937_64& rng, const ImuNoiseParams& noise) {
+  const double h = 1e-4;
+  const Pose a = TrueAt(t - h), b = TrueAt(t), c = TrueAt(t + h);
+  ImuSample m;
+  m.t_ns = ToNanoseconds(t);
+  m.omega_B = LogQ(Eigen::Quaterniond(a.R.transpose() * c.R)) / (2 * h);
+  const Eigen::Vector3d acc = (a.p - 2 * b.p + c.p) / (h * h);
+  m.f_B = b.R.transpose() * (acc + Eigen::Vector3d(0, 0, kGravity_m_s2));
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double dt = 1.0 / noise.rate_hz;
+  for (int i = 0; i < 3; ++i) {
+    m.omega_B(i) += noise.gyro_noise_density_rad_s_rthz / std::sqrt(dt) * n(rng);
+    m.f_B(i) += noise.accel_noise_density_m_s2_rthz / std::sqrt(dt) * n(rng);
+  }
+  return m;
+}
+
+class WallCamera {
+ public:
+  WallCamera(const CameraIntrinsics& k, const CameraMount& mount) : model_(k), T_B_C_(mount.T_B_C()) {
+    cv::Mat noise(600, 600, CV_32F);
+    cv::RNG rng(3);
+    rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
+    cv::GaussianBlur(noise, texture_, cv::Size(0, 0), 2.5);
+    cv::normalize(texture_, texture_, 20.0, 235.0, cv::NORM_MINMAX);
+  }
+  Image Render(double t) const {
+    const Pose x = TrueAt(t);
+    const Eigen::Matrix3d R_W_C = x.R * T_B_C_.linear();
+    const Eigen::Vector3d o = x.p + x.R * T_B_C_.translation();
+    const auto& k = model_.intrinsics();
+    Image im;
+    im.t_ns = ToNanoseconds(t);
+    im.camera = "visible";
+    im.width = k.width;
+    im.height = k.height;
+    im.data.resize(static_cast<std::size_t>(k.width * k.height));
+    for (int v = 0; v < k.height; ++v)
+      for (int u = 0; u < k.width; ++u) {
+        const Eigen::Vector3d d = R_W_C * model_.Unproject(Eigen::Vector2d(u, v));
+        const double s = (kWallX - o.x()) / d.x();
+        const Eigen::Vector3d hit = o + s * d;
+        // 1 texel = 1 cm, the texture centred on the origin and repeated.
+        const double tu = std::fmod(hit.y() * 100.0 + 3000.0, 600.0), tv = std::fmod(-hit.z() * 100.0 + 3000.0, 600.0);
+        const int iu = static_cast<int>(tu), iv = static_cast<int>(tv);
+        const float fu = static_cast<float>(tu - iu), fv = static_cast<float>(tv - iv);
+        const int iu1 = (iu + 1) % 600, iv1 = (iv + 1) % 600;
+        const float val = (1 - fv) * ((1 - fu) * texture_.at<float>(iv, iu) + fu * texture_.at<float>(iv, iu1)) +
+                          fv * ((1 - fu) * texture_.at<float>(iv1, iu) + fu * texture_.at<float>(iv1, iu1));
+        im.data[static_cast<std::size_t>(v * k.width + u)] = static_cast<std::uint8_t>(std::lround(val));
+      }
+    return im;
+  }
+
+ private:
+  CameraModel model_;
+  Eigen::Isometry3d T_B_C_;
+  cv::Mat texture_;
+};
+
+struct FlightResult {
+  double final_error_m{0.0};
+  double nees_mean{0.0};
+  int tracked_min_after_start{1000};
+  bool diverged{false};
+};
+
+FlightResult Fly(std::uint64_t seed, double duration_s) {
+  CameraRig rig;
+  rig.visible.intrinsics = CameraIntrinsics{320, 240, 250.0, 250.0, 159.5, 119.5, -0.05, 0.01, 0.0, 0.0};
+  rig.visible.mount = CameraMount{{0.14, 0.03, -0.06}, {0.0, 0.15, 0.0}, 0.0};
+  rig.thermal.enabled = false;
+  ImuNoiseParams imu;
+  EkfParams params;
+  params.visible.intensity_sigma = 5.0;
+  EntropyMaskConfig mask;
+  mask.enabled = false;  // a uniform texture: every region alike (the mask picks above the mean)
+  CornerParams corners;
+  const Pose start = TrueAt(0.0);
+  Ekf ekf(params, rig, imu, mask, corners, start.p, 0.0);
+  const WallCamera camera(rig.visible.intrinsics, rig.visible.mount);
+  std::mt19937_64 rng(seed);
+  FlightResult r;
+  double nees_sum = 0.0;
+  int nees_n = 0;
+  for (int k = 0; k <= static_cast<int>(duration_s * 200); ++k) {
+    const double t = k / 200.0;
+    ekf.AddImu(ImuAt(t, rng, imu));
+    if (k % 10 == 0) ekf.AddImage(camera.Render(t));
+    for (const auto& rep : ekf.TakeReports()) {
+      const double tr = ToSeconds(rep.odometry.t_ns);
+      const Eigen::Vector3d e = rep.odometry.p_W - TrueAt(tr).p;
+      nees_sum += e.dot(rep.odometry.pose_covariance.topLeftCorner<3, 3>().ldlt().solve(e));
+      ++nees_n;
+      if (tr > 2.0) r.tracked_min_after_start = std::min(r.tracked_min_after_start, rep.tracked[0]);
+    }
+  }
+  r.final_error_m = (ekf.Estimate().p_W - TrueAt(duration_s).p).norm();
+  r.nees_mean = nees_n ? nees_sum / nees_n : 0.0;
+  r.diverged = ekf.diverged();
+  return r;
+}
+
+TEST(EkfSyntheticWall, TracksAFlightInFrontOfATexturedWall) {
+  const FlightResult r = Fly(1, 12.0);
+  std::printf("final error %.3f m, NEES %.2f, fewest tracked %d\n", r.final_error_m, r.nees_mean,
+              r.tracked_min_after_start);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_LT(r.final_error_m, 0.1);
+  EXPECT_GT(r.tracked_min_after_start, 10);
+}
+
+}  // namespace
+}  // namespace murk::estimator
