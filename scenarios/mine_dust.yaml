@@ -11,7 +11,7 @@ world:
 sensors:
   rig: ../models/rigs/m100_vis_thermal.yaml
 obscurants:
-  dust: {enabled: true, background_particles: 2500, lift_rate_per_s: 5000}
+  dust: {enabled: true}
 mission:
   cruise_speed_mps: 1.0
   waypoints:

@@ -23,60 +23,69 @@ double FogField::OpticalLength(const Eigen::Vector3d& origin_W, const Eigen::Vec
   return range_m * sum / 3.0;
 }
 
-Eigen::Vector3d DustCloud::Uniform3(const Eigen::Vector3d& half) {
-  return Eigen::Vector3d(uniform_(rng_) * half.x(), uniform_(rng_) * half.y(), uniform_(rng_) * half.z());
+void DustCloud::StartPuff(const Eigen::Vector3d& p_vehicle, double ground_z) {
+  const DustParams& p = params_;
+  // Where the wall jet lifts it: uniform over the disc under the vehicle;
+  // it leaves outward and up.
+  const double angle = 2.0 * M_PI * uniform_(rng_);
+  const double r = p.lift_radius_m * std::sqrt(uniform_(rng_));
+  const Eigen::Vector3d out(std::cos(angle), std::sin(angle), 0.0);
+  const Eigen::Vector3d centre(p_vehicle.x() + r * out.x(), p_vehicle.y() + r * out.y(),
+                               ground_z + p.puff_radius_m);
+  const Eigen::Vector3d v = p.lift_speed_m_s * (0.8 * out + Eigen::Vector3d(0, 0, 0.6 + 0.4 * uniform_(rng_)));
+  const int index = static_cast<int>(puffs_.size());
+  puffs_.push_back({v, next_id_++});
+  const double u_rel = p.dispersion_speed_m_s;
+  for (int i = 0; i < p.particles_per_puff; ++i) {
+    Eigen::Vector3d pos = centre + p.puff_radius_m * Normal3();
+    pos.z() = std::max(pos.z(), ground_z + 0.01);
+    particles_.push_back({pos, u_rel * Normal3(), 0.0, index});
+  }
 }
 
 void DustCloud::Step(double dt, const Eigen::Vector3d& p_vehicle, double thrust_ratio,
                      double ground_z) {
   const DustParams& p = params_;
-  const Eigen::Vector3d half_box = 0.5 * p.background_box_m;
-  const Eigen::Vector3d box_centre(p_vehicle.x(), p_vehicle.y(), ground_z + half_box.z());
-  // Background: keep the population; particles that leave the box re-enter
-  // at the opposite side (the box follows the vehicle).
-  int background = 0;
-  for (const auto& d : particles_) background += d.background;
-  for (; background < p.background_particles; ++background) {
-    particles_.push_back({box_centre + Uniform3(half_box), Eigen::Vector3d::Zero(), 0.0, true});
-  }
-  // Lifting by the downwash near the ground.
+  // Bursts: a Poisson process, its rate growing with thrust and with
+  // proximity to the ground.
   const double height = p_vehicle.z() - ground_z;
-  if (height < p.downwash_height_m && thrust_ratio > 0.05) {
-    lift_carry_ += p.lift_rate_per_s * dt * thrust_ratio * (1.0 - height / p.downwash_height_m);
-    while (lift_carry_ >= 1.0 && static_cast<int>(particles_.size()) < p.max_particles) {
-      lift_carry_ -= 1.0;
-      const double angle = M_PI * uniform_(rng_);
-      const double r = p.lift_radius_m * std::sqrt(0.5 * (uniform_(rng_) + 1.0));
-      const Eigen::Vector3d out(std::cos(angle), std::sin(angle), 0.0);
-      const Eigen::Vector3d pos(p_vehicle.x() + r * out.x(), p_vehicle.y() + r * out.y(), ground_z + 0.02);
-      const Eigen::Vector3d vel = p.lift_speed_m_s * (0.8 * out + Eigen::Vector3d(0, 0, 0.6 + 0.4 * uniform_(rng_)));
-      particles_.push_back({pos, vel, 0.0, false});
-    }
-    lift_carry_ = std::min(lift_carry_, 1.0);
+  if (height < p.downwash_height_m && thrust_ratio > 0.05 && p.puff_rate_per_s > 0.0) {
+    const double rate = p.puff_rate_per_s * thrust_ratio * (1.0 - height / p.downwash_height_m);
+    const int n = std::poisson_distribution<int>(rate * dt)(rng_);
+    for (int k = 0; k < n; ++k)
+      if (static_cast<int>(particles_.size()) + p.particles_per_puff <= p.max_particles)
+        StartPuff(p_vehicle, ground_z);
   }
-  // Motion: drag relaxes the lifted velocity (0.5 s), turbulence random-walks
-  // it, gravity settles it at the terminal speed.
-  const double relax = std::exp(-dt / 0.5);
-  const double kick = p.turbulence_m_s * std::sqrt(dt);
+  // Eddy velocities (of the puffs, and of each grain relative to its puff):
+  // Ornstein–Uhlenbeck with time scale T and stationary rms u,
+  //   v ← v·e^(−dt/T) + u·√(1 − e^(−2dt/T))·n.
+  // A puff's launch velocity decays with the same T (drag of the still air).
+  const double relax = std::exp(-dt / p.eddy_time_s);
+  const double kick = std::sqrt(1.0 - relax * relax);
+  for (auto& puff : puffs_) puff.v_W = puff.v_W * relax + p.eddy_speed_m_s * kick * Normal3();
+  const Eigen::Vector3d settle(0.0, 0.0, p.settling_speed_m_s);
   for (auto& d : particles_) {
-    d.v_W = d.v_W * relax + kick * Eigen::Vector3d(normal_(rng_), normal_(rng_), normal_(rng_));
-    d.p_W += (d.v_W - Eigen::Vector3d(0, 0, p.settling_speed_m_s)) * dt;
+    d.v_W = d.v_W * relax + p.dispersion_speed_m_s * kick * Normal3();
+    d.p_W += (puffs_[d.puff].v_W + d.v_W - settle) * dt;
     d.age_s += dt;
-    if (d.background) {
-      for (int i = 0; i < 3; ++i) {
-        const double off = d.p_W[i] - box_centre[i];
-        if (off > half_box[i]) d.p_W[i] -= 2.0 * half_box[i];
-        if (off < -half_box[i]) d.p_W[i] += 2.0 * half_box[i];
-      }
-      d.p_W.z() = std::max(d.p_W.z(), ground_z + 0.01);
-    }
   }
+  // Grains on the ground or too old leave; then puffs without grains.
   particles_.erase(std::remove_if(particles_.begin(), particles_.end(),
                                   [&](const DustParticle& d) {
-                                    return !d.background &&
-                                           (d.age_s > p.lifetime_s || d.p_W.z() < ground_z);
+                                    return d.age_s > p.lifetime_s || d.p_W.z() < ground_z;
                                   }),
                    particles_.end());
+  std::vector<int> alive(puffs_.size(), 0);
+  for (const auto& d : particles_) alive[d.puff] = 1;
+  std::vector<int> new_index(puffs_.size(), -1);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < puffs_.size(); ++i)
+    if (alive[i]) {
+      new_index[i] = static_cast<int>(kept);
+      puffs_[kept++] = puffs_[i];
+    }
+  puffs_.resize(kept);
+  for (auto& d : particles_) d.puff = new_index[d.puff];
 }
 
 }  // namespace murk::sim

@@ -9,12 +9,21 @@
 // intensity (the illumination around the camera) times `airlight_gain`; in
 // the thermal band A is the radiance of air at its temperature.
 //
-// Dust: a particle system stirred by the rotors.  Particles are lifted from
-// the ground under the vehicle at a rate that grows with thrust and with
-// proximity to the ground, blown outward and up, random-walked by
-// turbulence, settle at a terminal speed and die after a lifetime; a
-// suspended background population fills a box around the vehicle.  The
-// cameras splat them into the image (sim/visible_camera, sim/thermal_camera).
+// Dust: puffs of grains stirred by the rotors (brownout).  A hovering
+// rotor's wake does not lift sediment steadily: the tip vortices that reach
+// the ground with the wall jet mobilise and uplift it in bursts, each a
+// small cloud that rises in the ground vortex, is carried by the large
+// eddies of the stirred air and spreads by the small ones (Johnson, Leishman
+// & Sydney 2010; Sydney, Baharani & Leishman 2011).  So puffs start at a
+// Poisson rate that grows with thrust and with proximity to the ground,
+// each at a random point under the vehicle; a puff's centre moves with an
+// Ornstein–Uhlenbeck (Langevin) eddy velocity, each grain adds its own
+// relative one (Taylor dispersion: the puff grows as √(2·u'²·T·t) once
+// t ≫ T), grains settle at their terminal speed and leave the air on the
+// ground.  The speckle-sized grains (tens of µm and more) settle within
+// seconds, so there is no long-lived uniform population: a given line of
+// sight holds dust intermittently.  The cameras splat the grains into the
+// image (sim/visible_camera, sim/thermal_camera).
 #pragma once
 
 #include <Eigen/Core>
@@ -52,17 +61,19 @@ struct FogParams {
 
 struct DustParams {
   bool enabled{false};
-  int max_particles{6000};
-  int background_particles{1500};    // suspended in a box around the vehicle
-  Eigen::Vector3d background_box_m{10.0, 8.0, 4.0};
-  double lift_rate_per_s{4000.0};    // at full hover thrust on the ground
+  int max_particles{40000};
+  double puff_rate_per_s{8.0};       // bursts at hover thrust on the ground (Poisson)
+  int particles_per_puff{1500};      // coarse grains per burst (≈ 2 mg of 100 µm grit)
+  double puff_radius_m{0.15};        // initial size (σ per axis): a ground-vortex core
   double downwash_height_m{2.5};     // no lifting above this height
-  double lift_radius_m{1.5};
-  double lift_speed_m_s{1.2};
-  double settling_speed_m_s{0.1};
-  double turbulence_m_s{1.0};        // velocity random walk per √s (stirred air: ~0.5 m/s)
-  double lifetime_s{5.0};
-  double particle_radius_m{0.002};
+  double lift_radius_m{1.5};         // puffs rise within this radius of the vehicle
+  double lift_speed_m_s{2.0};        // initial speed of a puff, outward and up (ground-vortex upwash)
+  double eddy_speed_m_s{0.5};        // rms velocity of the large eddies that carry a puff
+  double dispersion_speed_m_s{0.3};  // rms velocity of a grain relative to its puff
+  double eddy_time_s{0.5};           // Lagrangian time scale T of both velocities
+  double settling_speed_m_s{0.5};    // terminal speed of a 100 µm rock grain
+  double lifetime_s{6.0};            // a bound on a grain's age (settling usually ends it first)
+  double particle_radius_m{1e-4};    // a coarse grain: only these show as speckles
   double albedo{0.8};
   double thermal_contrast{0.003};    // fraction of a particle's contrast seen in LWIR (particles ≪ 10 µm wavelength)
 
@@ -70,14 +81,16 @@ struct DustParams {
   void Visit(V& v) {
     v("enabled", enabled);
     v("max_particles", max_particles, InRange(0, 200000));
-    v("background_particles", background_particles, InRange(0, 200000));
-    v("background_box_m", background_box_m, Positive());
-    v("lift_rate_per_s", lift_rate_per_s, NonNegative());
+    v("puff_rate_per_s", puff_rate_per_s, NonNegative());
+    v("particles_per_puff", particles_per_puff, InRange(1, 100000));
+    v("puff_radius_m", puff_radius_m, Positive());
     v("downwash_height_m", downwash_height_m, NonNegative());
     v("lift_radius_m", lift_radius_m, Positive());
     v("lift_speed_m_s", lift_speed_m_s, NonNegative());
+    v("eddy_speed_m_s", eddy_speed_m_s, NonNegative());
+    v("dispersion_speed_m_s", dispersion_speed_m_s, NonNegative());
+    v("eddy_time_s", eddy_time_s, Positive());
     v("settling_speed_m_s", settling_speed_m_s, NonNegative());
-    v("turbulence_m_s", turbulence_m_s, NonNegative());
     v("lifetime_s", lifetime_s, Positive());
     v("particle_radius_m", particle_radius_m, InRange(1e-5, 0.05));
     v("albedo", albedo, InRange(0.0, 1.0));
@@ -115,9 +128,15 @@ class FogField {
 
 struct DustParticle {
   Eigen::Vector3d p_W;
-  Eigen::Vector3d v_W;
+  Eigen::Vector3d v_W;  // relative to its puff
   double age_s;
-  bool background;
+  int puff;             // index into DustCloud::puffs()
+};
+
+/// A burst of dust: the velocity of the eddy that carries its grains.
+struct DustPuff {
+  Eigen::Vector3d v_W;
+  int id;  // unique over the run, in order of birth
 };
 
 class DustCloud {
@@ -129,16 +148,21 @@ class DustCloud {
   void Step(double dt_s, const Eigen::Vector3d& p_vehicle_W, double thrust_ratio, double ground_z_m);
 
   const std::vector<DustParticle>& particles() const { return particles_; }
+  const std::vector<DustPuff>& puffs() const { return puffs_; }
   const DustParams& params() const { return params_; }
+  /// Puffs started since construction.
+  int puffs_started() const { return next_id_; }
 
  private:
-  Eigen::Vector3d Uniform3(const Eigen::Vector3d& half_extent);
+  void StartPuff(const Eigen::Vector3d& p_vehicle_W, double ground_z_m);
+  Eigen::Vector3d Normal3() { return {normal_(rng_), normal_(rng_), normal_(rng_)}; }
   DustParams params_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
-  std::uniform_real_distribution<double> uniform_{-1.0, 1.0};
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
   std::vector<DustParticle> particles_;
-  double lift_carry_{0.0};
+  std::vector<DustPuff> puffs_;
+  int next_id_{0};
 };
 
 }  // namespace murk::sim

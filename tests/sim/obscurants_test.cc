@@ -16,7 +16,6 @@ const std::string kRoot = MURK_SOURCE_DIR;
 TEST(DustCloud, DownwashLiftsDustNearTheGroundOnly) {
   DustParams p;
   p.enabled = true;
-  p.background_particles = 0;
   DustCloud near(p, 1), high(p, 1);
   for (int k = 0; k < 50; ++k) {
     near.Step(0.02, Eigen::Vector3d(0, 0, 0.5), 1.0, 0.0);
@@ -25,6 +24,69 @@ TEST(DustCloud, DownwashLiftsDustNearTheGroundOnly) {
   EXPECT_GT(near.particles().size(), 500u);
   EXPECT_EQ(high.particles().size(), 0u);
   for (const auto& d : near.particles()) EXPECT_GE(d.p_W.z(), 0.0);
+}
+
+// Puffs come and go: the number of grains in a fixed 0.5 m cube ahead of the
+// hovering vehicle is near zero part of the time and large at others (a
+// steady, uniform population of the same mean would hold about its mean in
+// every sample: a coefficient of variation of 1/√mean).
+TEST(DustCloud, PuffsMakeTheDustAtAPointIntermittent) {
+  DustParams p;
+  p.enabled = true;
+  DustCloud dust(p, 3);
+  const Eigen::Vector3d vehicle(0, 0, 0.8), cube(1.2, 0.0, 0.6);
+  std::vector<double> counts;
+  for (int k = 0; k < 1500; ++k) {  // 30 s in 20 ms steps
+    dust.Step(0.02, vehicle, 1.0, 0.0);
+    if (k < 250 || k % 5) continue;  // after the first 5 s, every 0.1 s
+    int n = 0;
+    for (const auto& d : dust.particles()) n += ((d.p_W - cube).cwiseAbs().maxCoeff() < 0.25);
+    counts.push_back(n);
+  }
+  double mean = 0, var = 0;
+  for (double c : counts) mean += c;
+  mean /= counts.size();
+  int sparse = 0;  // samples with less than a tenth of the mean
+  for (double c : counts) sparse += (c < 0.1 * mean);
+  for (double c : counts) var += (c - mean) * (c - mean);
+  const double cv = std::sqrt(var / counts.size()) / mean;
+  std::printf("grains in the cube: mean %.1f, cv %.2f (uniform: %.2f), sparse %d of %zu samples; %d puffs\n", mean,
+              cv, 1.0 / std::sqrt(mean), sparse, counts.size(), dust.puffs_started());
+  EXPECT_GT(mean, 2.0);                        // dust does reach it...
+  EXPECT_GT(sparse, static_cast<int>(counts.size() / 20));  // ...but it is often nearly clear there...
+  EXPECT_GT(cv, 5.0 / std::sqrt(mean));        // ...and the count swings far beyond Poisson noise
+}
+
+// A puff starts compact and spreads (Taylor dispersion); its grains settle
+// out and the puff ends.
+TEST(DustCloud, APuffSpreadsThinsAndSettles) {
+  DustParams p;
+  p.enabled = true;
+  p.puff_rate_per_s = 1000.0;  // one puff in the first step
+  p.max_particles = p.particles_per_puff;
+  DustCloud dust(p, 4);
+  dust.Step(0.001, Eigen::Vector3d(0, 0, 0.3), 1.0, 0.0);
+  ASSERT_EQ(dust.puffs().size(), 1u);
+  auto spread = [&] {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& d : dust.particles()) mean += d.p_W;
+    mean /= dust.particles().size();
+    double s = 0;
+    for (const auto& d : dust.particles()) s += (d.p_W - mean).squaredNorm();
+    return std::sqrt(s / dust.particles().size() / 3.0);
+  };
+  const double s0 = spread();
+  EXPECT_NEAR(s0, p.puff_radius_m, 0.3 * p.puff_radius_m);
+  for (int k = 0; k < 100; ++k) dust.Step(0.02, Eigen::Vector3d(0, 0, 5.0), 1.0, 0.0);  // 2 s, too high for new puffs
+  ASSERT_FALSE(dust.particles().empty());
+  // σ² ≈ σ0² + 2·u'²·T·(t − T(1 − e^(−t/T))) for the relative velocity u'.
+  const double u = p.dispersion_speed_m_s, T = p.eddy_time_s, t = 2.0;
+  const double expected = std::sqrt(s0 * s0 + 2 * u * u * T * (t - T * (1 - std::exp(-t / T))));
+  EXPECT_GT(spread(), 2.0 * s0);
+  EXPECT_NEAR(spread(), expected, 0.4 * expected);
+  for (int k = 0; k < 250; ++k) dust.Step(0.02, Eigen::Vector3d(0, 0, 5.0), 1.0, 0.0);  // 7 s in all
+  EXPECT_TRUE(dust.particles().empty());
+  EXPECT_TRUE(dust.puffs().empty());
 }
 
 TEST(FogField, DensityVariesAroundOneAndDrifts) {
@@ -97,6 +159,7 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
   }
   auto strong_gradients = [&](const Image& img) { return cv::Mat((gradient(img) > threshold) & dark); };
   cv::Mat previous;
+  int dust_sum = 0, clean_sum = 0, thermal_label_sum = 0;
   double overlap_sum = 0.0;
   int pairs = 0;
   for (int k = 0; k < 6; ++k) {
@@ -108,8 +171,9 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
     const cv::Mat sc = strong_gradients(vc.image), sd = strong_gradients(vd.image);
     const cv::Mat dust_only = sd & ~sc;
     const int n_clean = cv::countNonZero(sc), n_dust = cv::countNonZero(dust_only);
-    EXPECT_GT(n_dust, 100) << k;
-    EXPECT_GT(n_dust, 3 * n_clean) << k << ": " << n_dust << " vs " << n_clean;
+    EXPECT_GT(n_dust, 100) << k;  // dust in every frame...
+    dust_sum += n_dust;
+    clean_sum += n_clean;
     if (!previous.empty()) {
       const double inter = cv::countNonZero(previous & dust_only);
       const double uni = cv::countNonZero(previous | dust_only);
@@ -125,9 +189,12 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
     cv::absdiff(a, b, diff);
     diff.convertTo(diff, CV_32F);
     const double sigma = rig.thermal.netd_K * rig.thermal.counts_per_K;
-    ASSERT_GT(cv::countNonZero(td.dust_label), 20) << k;  // there is dust in view...
-    const double on_dust = cv::mean(diff, td.dust_label)[0];
-    EXPECT_LT(on_dust, sigma) << k;  // ...below the temporal noise (1 NETD) where it is
+    // Where grains cover the thermal image's pixels, they change it by less
+    // than the temporal noise (1 NETD).
+    const int labelled = cv::countNonZero(td.dust_label);
+    thermal_label_sum += labelled;
+    const double on_dust = labelled ? cv::mean(diff, td.dust_label)[0] : 0.0;
+    EXPECT_LT(on_dust, sigma) << k;
     double max_diff;
     cv::minMaxLoc(diff, nullptr, &max_diff);
     EXPECT_LT(max_diff, 4.0 * sigma) << k;
@@ -135,6 +202,12 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
       std::printf("visible: %d dust gradient pixels (clean %d); thermal |dust - clean| %.2f counts on dust, "
                   "max %.1f (NETD %.1f counts)\n", n_dust, n_clean, on_dust, max_diff, sigma);
   }
+  // ...many more strong gradients than the clean image's noise makes...
+  EXPECT_GT(dust_sum, 3 * clean_sum) << dust_sum << " vs " << clean_sum;
+  // ...and the thermal camera had grains in view.
+  EXPECT_GT(thermal_label_sum, 20);
+  std::printf("over 6 frames: %d dust gradient pixels (clean %d), %d thermal dust pixels\n", dust_sum, clean_sum,
+              thermal_label_sum);
   const double mean_overlap = overlap_sum / pairs;
   EXPECT_LT(mean_overlap, 0.2);  // speckles do not stay where they were
   std::printf("mean frame-to-frame overlap of dust gradients %.3f\n", mean_overlap);
