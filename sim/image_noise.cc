@@ -7,6 +7,9 @@ NoiseTable::NoiseTable(std::uint64_t seed, std::size_t size) : table_(size), mas
   for (auto& n : table_) n = normal(rng_);
 }
 
-void NoiseTable::StartFrame() { cursor_ = static_cast<std::size_t>(rng_()) & mask_; }
+void NoiseTable::StartFrame() {
+  cursor_ = static_cast<std::size_t>(rng_()) & mask_;
+  stride_ = (static_cast<std::size_t>(rng_()) & mask_) | 1;
+}
 
 }  // namespace murk::sim

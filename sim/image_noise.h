@@ -1,6 +1,9 @@
 // Fast Gaussian noise for whole images: a table of N(0, 1) samples drawn
-// once from the seed, read from a random start each frame.  Pixels of one
-// frame get independent samples; frames get independent starting points.
+// once from the seed, read each frame from a random start with a random odd
+// stride (odd: it visits all 2^k entries before repeating).  Pixels of one
+// frame get distinct samples.  The stride matters: read contiguously, two
+// frames whose ranges overlap would carry the same noise pattern shifted,
+// a texture that moves on the sensor and that patch trackers lock onto.
 #pragma once
 
 #include <cstdint>
@@ -16,7 +19,7 @@ class NoiseTable {
   void StartFrame();
   float Next() {
     const float n = table_[cursor_];
-    cursor_ = (cursor_ + 1) & mask_;
+    cursor_ = (cursor_ + stride_) & mask_;
     return n;
   }
 
@@ -24,6 +27,7 @@ class NoiseTable {
   std::vector<float> table_;
   std::size_t mask_;
   std::size_t cursor_{0};
+  std::size_t stride_{1};
   std::mt19937_64 rng_;
 };
 

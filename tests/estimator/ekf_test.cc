@@ -51,26 +51,35 @@ ImuSample ImuAt(double t, std::mt19937_64& rng, const ImuNoiseParams& noise) {
   return m;
 }
 
+// Visible: 8-bit gray levels with 1.5 levels of noise.  Thermal: raw 14-bit
+// counts, a weak contrast (±30 counts, about ±1 K) on 8000 with 1.5 counts
+// of temporal noise.
 class WallCamera {
  public:
-  WallCamera(const CameraIntrinsics& k, const CameraMount& mount) : model_(k), T_B_C_(mount.T_B_C()) {
+  WallCamera(const CameraIntrinsics& k, const CameraMount& mount, bool thermal)
+      : model_(k), T_B_C_(mount.T_B_C()), thermal_(thermal) {
     cv::Mat noise(600, 600, CV_32F);
     cv::RNG rng(3);
     rng.fill(noise, cv::RNG::UNIFORM, 0.0, 1.0);
     cv::GaussianBlur(noise, texture_, cv::Size(0, 0), 2.5);
     cv::normalize(texture_, texture_, 20.0, 235.0, cv::NORM_MINMAX);
   }
-  Image Render(double t) const {
+  Image Render(double t) {
     const Pose x = TrueAt(t);
     const Eigen::Matrix3d R_W_C = x.R * T_B_C_.linear();
     const Eigen::Vector3d o = x.p + x.R * T_B_C_.translation();
     const auto& k = model_.intrinsics();
     Image im;
     im.t_ns = ToNanoseconds(t);
-    im.camera = "visible";
+    im.camera = thermal_ ? "thermal" : "visible";
     im.width = k.width;
     im.height = k.height;
-    im.data.resize(static_cast<std::size_t>(k.width * k.height));
+    if (thermal_) {
+      im.format = Image::Format::kMono16;
+      im.bit_depth = 14;
+    }
+    im.data.resize(static_cast<std::size_t>(k.width * k.height * (thermal_ ? 2 : 1)));
+    std::normal_distribution<float> noise(0.0f, 1.5f);
     for (int v = 0; v < k.height; ++v)
       for (int u = 0; u < k.width; ++u) {
         const Eigen::Vector3d d = R_W_C * model_.Unproject(Eigen::Vector2d(u, v));
@@ -83,7 +92,12 @@ class WallCamera {
         const int iu1 = (iu + 1) % 600, iv1 = (iv + 1) % 600;
         const float val = (1 - fv) * ((1 - fu) * texture_.at<float>(iv, iu) + fu * texture_.at<float>(iv, iu1)) +
                           fv * ((1 - fu) * texture_.at<float>(iv1, iu) + fu * texture_.at<float>(iv1, iu1));
-        im.data[static_cast<std::size_t>(v * k.width + u)] = static_cast<std::uint8_t>(std::lround(val));
+        const std::size_t i = static_cast<std::size_t>(v * k.width + u);
+        if (thermal_)
+          reinterpret_cast<std::uint16_t*>(im.data.data())[i] =
+              static_cast<std::uint16_t>(std::lround(8000.0f + 0.28f * (val - 127.5f) + noise(rng_)));
+        else
+          im.data[i] = static_cast<std::uint8_t>(std::clamp(std::lround(val + noise(rng_)), 0L, 255L));
       }
     return im;
   }
@@ -92,6 +106,8 @@ class WallCamera {
   CameraModel model_;
   Eigen::Isometry3d T_B_C_;
   cv::Mat texture_;
+  bool thermal_;
+  std::mt19937_64 rng_{5};
 };
 
 struct FlightResult {
@@ -101,11 +117,15 @@ struct FlightResult {
   bool diverged{false};
 };
 
-FlightResult Fly(std::uint64_t seed, double duration_s) {
+FlightResult Fly(std::uint64_t seed, double duration_s, bool thermal) {
   CameraRig rig;
-  rig.visible.intrinsics = CameraIntrinsics{320, 240, 250.0, 250.0, 159.5, 119.5, -0.05, 0.01, 0.0, 0.0};
-  rig.visible.mount = CameraMount{{0.14, 0.03, -0.06}, {0.0, 0.15, 0.0}, 0.0};
-  rig.thermal.enabled = false;
+  const CameraIntrinsics k{320, 240, 250.0, 250.0, 159.5, 119.5, -0.05, 0.01, 0.0, 0.0};
+  const CameraMount mount{{0.14, 0.03, -0.06}, {0.0, 0.15, 0.0}, 0.0};
+  rig.visible.intrinsics = rig.thermal.intrinsics = k;
+  rig.visible.mount = rig.thermal.mount = mount;
+  rig.visible.enabled = !thermal;
+  rig.thermal.enabled = thermal;
+  const double rate_hz = thermal ? 30.0 : 20.0;
   ImuNoiseParams imu;
   EkfParams params;
   params.visible.intensity_sigma = 5.0;
@@ -114,21 +134,24 @@ FlightResult Fly(std::uint64_t seed, double duration_s) {
   CornerParams corners;
   const Pose start = TrueAt(0.0);
   Ekf ekf(params, rig, imu, mask, corners, start.p, 0.0);
-  const WallCamera camera(rig.visible.intrinsics, rig.visible.mount);
+  WallCamera camera(k, mount, thermal);
   std::mt19937_64 rng(seed);
   FlightResult r;
   double nees_sum = 0.0;
   int nees_n = 0;
-  for (int k = 0; k <= static_cast<int>(duration_s * 200); ++k) {
-    const double t = k / 200.0;
+  int frame = 0;
+  for (int i = 0; i <= static_cast<int>(duration_s * 200); ++i) {
+    const double t = i / 200.0;
+    // Frames exposed up to this IMU tick arrive before it (any rate: 30 Hz
+    // frames fall between ticks and wait in the filter's queue).
+    while (frame / rate_hz <= t + 1e-12) ekf.AddImage(camera.Render(frame++ / rate_hz));
     ekf.AddImu(ImuAt(t, rng, imu));
-    if (k % 10 == 0) ekf.AddImage(camera.Render(t));
     for (const auto& rep : ekf.TakeReports()) {
       const double tr = ToSeconds(rep.odometry.t_ns);
       const Eigen::Vector3d e = rep.odometry.p_W - TrueAt(tr).p;
       nees_sum += e.dot(rep.odometry.pose_covariance.topLeftCorner<3, 3>().ldlt().solve(e));
       ++nees_n;
-      if (tr > 2.0) r.tracked_min_after_start = std::min(r.tracked_min_after_start, rep.tracked[0]);
+      if (tr > 2.0) r.tracked_min_after_start = std::min(r.tracked_min_after_start, rep.tracked[thermal ? 1 : 0]);
     }
   }
   r.final_error_m = (ekf.Estimate().p_W - TrueAt(duration_s).p).norm();
@@ -137,14 +160,19 @@ FlightResult Fly(std::uint64_t seed, double duration_s) {
   return r;
 }
 
-TEST(EkfSyntheticWall, TracksAFlightInFrontOfATexturedWall) {
-  const FlightResult r = Fly(1, 12.0);
-  std::printf("final error %.3f m, NEES %.2f, fewest tracked %d\n", r.final_error_m, r.nees_mean,
-              r.tracked_min_after_start);
+class EkfSyntheticWall : public ::testing::TestWithParam<bool> {};
+
+TEST_P(EkfSyntheticWall, TracksAFlightInFrontOfATexturedWall) {
+  const FlightResult r = Fly(1, 12.0, GetParam());
+  std::printf("%s: final error %.3f m, NEES %.2f, fewest tracked %d\n", GetParam() ? "thermal" : "visible",
+              r.final_error_m, r.nees_mean, r.tracked_min_after_start);
   EXPECT_FALSE(r.diverged);
   EXPECT_LT(r.final_error_m, 0.1);
   EXPECT_GT(r.tracked_min_after_start, 10);
 }
+
+INSTANTIATE_TEST_SUITE_P(Cameras, EkfSyntheticWall, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "Thermal" : "Visible"; });
 
 }  // namespace
 }  // namespace murk::estimator
