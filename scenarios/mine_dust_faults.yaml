@@ -1,0 +1,30 @@
+# mine_dust with sensor faults in the same flight: the visible camera drops
+# out for 10 s (no frames: a cable or driver failure) and the thermal camera
+# is forced into a flat-field correction (0.4 s of frozen frames) meanwhile.
+# The filter must suspend the lost camera, carry on with the other and the
+# IMU, and take the camera back when its frames return.
+name: mine_dust_faults
+seed: 1
+world:
+  environment: ../models/worlds/mine_drift.xml
+  vehicle: ../models/vehicles/m100.yaml
+  thermal_materials: ../models/materials/thermal.yaml
+  start_position_m: [0.0, 0.0, 0.0]
+sensors:
+  rig: ../models/rigs/m100_vis_thermal.yaml
+obscurants:
+  dust: {enabled: true}
+events:
+  - {time_s: 20.0, camera_off: visible}
+  - {time_s: 25.0, ffc: true}
+  - {time_s: 30.0, camera_on: visible}
+mission:
+  cruise_speed_mps: 1.0
+  ground_idle_s: 1.5           # static start: the filter initialises on the ground
+  waypoints:
+    - {position_m: [0.0, 0.0, 1.2], hold_s: 3.0}
+    - {position_m: [10.0, 0.0, 1.2]}
+    - {position_m: [20.0, 0.0, 1.2]}
+    - {position_m: [30.0, 0.0, 1.2]}
+    - {position_m: [40.0, 0.0, 1.2]}
+    - {position_m: [50.0, 0.0, 1.2], hold_s: 2.0}
