@@ -283,7 +283,10 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
       cv::circle(allowed, cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y()))),
                  static_cast<int>(cam.params.min_feature_distance_px), cv::Scalar(0), cv::FILLED);
   }
-  if (free_slots.empty()) {
+  // Corners only when enough slots are free (or the camera has none): the
+  // detector costs more than the mask, and landmarks come in batches.
+  if (free_slots.empty() || (static_cast<double>(free_slots.size()) < params_.detect_free_fraction * params_.max_landmarks &&
+                             !rhos.empty())) {
     cam.last_candidates.clear();
     return;
   }

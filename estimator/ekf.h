@@ -65,6 +65,7 @@ struct EkfParams {
   double iteration_tolerance_px{0.01};
   double mahalanobis_gate{9.21};       // χ²(2) at 99 %
   int max_failures{3};                 // consecutive failed updates before removal
+  double detect_free_fraction{0.2};    // detect corners when this share of slots is free (ROVIO: 0.2)
   double initial_inverse_depth{0.3};   // 1/m, when the camera has no landmark yet
   double initial_inverse_depth_sigma{0.5};
   double initial_bearing_sigma_px{1.0};
@@ -96,6 +97,7 @@ struct EkfParams {
     v("iteration_tolerance_px", iteration_tolerance_px, Positive());
     v("mahalanobis_gate", mahalanobis_gate, Positive());
     v("max_failures", max_failures, InRange(1, 1000));
+    v("detect_free_fraction", detect_free_fraction, InRange(0.0, 1.0));
     v("initial_inverse_depth", initial_inverse_depth, InRange(0.0, 100.0));
     v("initial_inverse_depth_sigma", initial_inverse_depth_sigma, Positive());
     v("initial_bearing_sigma_px", initial_bearing_sigma_px, Positive());

@@ -109,19 +109,33 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
     if (x.landmarks[i].active) active.push_back(static_cast<int>(i));
 
   // A = F·P (rows), then P' = A·Fᵀ (columns).
+  // F_robot's rows below δθ are identity rows (biases, extrinsics).
+  constexpr int kMoving = kBa;  // δp, δv, δθ
   Eigen::MatrixXd A(D, D);
-  A.topRows(R).noalias() = t.F_robot * P.topRows(R);
+  A.topRows(R) = P.topRows(R);
+  A.topRows(kMoving).noalias() = t.F_robot.topRows<kMoving>() * P.topRows(R);
   A.bottomRows(D - R).setZero();
   for (int i : active) {
     const int k = LandmarkIndex(i);
-    A.middleRows<3>(k).noalias() = t.F_landmark_robot[i] * P.topRows(R);
+    // F_landmark_robot is non-zero on δv, δθ (adjacent), δb_g and the owner
+    // camera's δφ, δt only.
+    const Matrix3x27& G = t.F_landmark_robot[i];
+    const int c = CameraIndex(x.landmarks[static_cast<std::size_t>(i)].camera);
+    A.middleRows<3>(k).noalias() = G.middleCols<6>(kV) * P.middleRows<6>(kV);
+    A.middleRows<3>(k).noalias() += G.middleCols<3>(kBg) * P.middleRows<3>(kBg);
+    A.middleRows<3>(k).noalias() += G.middleCols<6>(c) * P.middleRows<6>(c);
     A.middleRows<3>(k).noalias() += t.F_landmark[i] * P.middleRows<3>(k);
   }
-  P.leftCols(R).noalias() = A.leftCols(R) * t.F_robot.transpose();
+  P.leftCols(R) = A.leftCols(R);
+  P.leftCols(kMoving).noalias() = A.leftCols(R) * t.F_robot.topRows<kMoving>().transpose();
   P.rightCols(D - R).setZero();
   for (int i : active) {
     const int k = LandmarkIndex(i);
-    P.middleCols<3>(k).noalias() = A.leftCols(R) * t.F_landmark_robot[i].transpose();
+    const Matrix3x27& G = t.F_landmark_robot[i];
+    const int c = CameraIndex(x.landmarks[static_cast<std::size_t>(i)].camera);
+    P.middleCols<3>(k).noalias() = A.middleCols<6>(kV) * G.middleCols<6>(kV).transpose();
+    P.middleCols<3>(k).noalias() += A.middleCols<3>(kBg) * G.middleCols<3>(kBg).transpose();
+    P.middleCols<3>(k).noalias() += A.middleCols<6>(c) * G.middleCols<6>(c).transpose();
     P.middleCols<3>(k).noalias() += A.middleCols<3>(k) * t.F_landmark[i].transpose();
   }
 
