@@ -65,7 +65,7 @@ struct EkfParams {
   double iteration_tolerance_px{0.01};
   double mahalanobis_gate{9.21};       // χ²(2) at 99 %
   int max_failures{3};                 // consecutive failed updates before removal
-  double detect_free_fraction{0.2};    // detect corners when this share of slots is free (ROVIO: 0.2)
+  double detect_free_fraction{0.0};    // detect corners when this share of slots is free (ROVIO: 0.2)
   double initial_inverse_depth{0.3};   // 1/m, when the camera has no landmark yet
   double initial_inverse_depth_sigma{0.5};
   double initial_bearing_sigma_px{1.0};
