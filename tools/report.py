@@ -5,8 +5,10 @@
 
 Reads metrics.json, control.csv and groundtruth.csv; writes flight.png
 (top-down path and altitude, reference against flown) and tracking.png
-(tracking error, tilt and thrust command over time), and shows the latest
-sample frame of each camera when the run wrote frames/.  Needs Debian's
+(tracking error, tilt and thrust command over time), estimator.png when the
+run has estimator.csv (estimate against ground truth, error with its 3σ,
+tracked landmarks per camera, D-optimality), and shows the latest sample
+frame of each camera when the run wrote frames/.  Needs Debian's
 python3-matplotlib and python3-numpy (run with /usr/bin/python3).
 """
 import html
@@ -67,6 +69,53 @@ def tracking_plot(control, groundtruth, out):
     plt.close(fig)
 
 
+def load_estimator_csv(path):
+    # Column 1 is the camera's name: read it apart from the numbers.
+    rows = [line.split(",") for line in path.read_text().splitlines() if line and not line.startswith("#")]
+    if not rows:
+        return None, None
+    cameras = np.array([r[1] for r in rows])
+    numbers = np.array([[float(v) for i, v in enumerate(r) if i != 1] for r in rows])
+    return cameras, numbers  # numbers: the csv's columns without column 1
+
+
+def estimator_plot(cameras, est, groundtruth, out):
+    t0 = groundtruth[0, 0]
+    t = (est[:, 0] - t0) * 1e-9
+    p = est[:, 11:14]
+    sigma = est[:, 21:24]
+    err = est[:, 24]
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7.5))
+    pos = axes[0, 0]
+    tg = (groundtruth[:, 0] - t0) * 1e-9
+    for i, (axis, color) in enumerate((("x", "tab:blue"), ("y", "tab:green"), ("z", "tab:purple"))):
+        pos.plot(tg, groundtruth[:, 1 + i], color=color, lw=2.5, alpha=0.35, label=f"{axis} ground truth")
+        pos.plot(t, p[:, i], "--", color=color, lw=1, label=f"{axis} estimate")
+    pos.set(xlabel="time [s]", ylabel="[m]", title="Position: estimate (dashed) and ground truth")
+    pos.legend(loc="best", fontsize=7, ncol=3)
+    e = axes[0, 1]
+    e.plot(t, err, color="tab:red", label="‖p̂ − p‖")
+    e.plot(t, 3.0 * np.linalg.norm(sigma, axis=1), "--", color="0.4", label="3σ (‖σ_xyz‖)")
+    e.set(xlabel="time [s]", ylabel="[m]", title="Position error")
+    e.legend(loc="best", fontsize=8)
+    k = axes[1, 0]
+    for name, col, color in (("visible", 2, "tab:blue"), ("thermal", 3, "tab:orange")):
+        sel = cameras == name
+        if sel.any():
+            k.plot(t[sel], est[sel, col], ".", ms=2, color=color, label=f"{name}: tracked")
+    k.set(xlabel="time [s]", ylabel="landmarks", title="Landmarks updated per frame")
+    k.legend(loc="best", fontsize=8)
+    d = axes[1, 1]
+    ok = est[:, 9] > 0
+    d.semilogy(t[ok], est[ok, 9], color="tab:green")
+    d.set(xlabel="time [s]", ylabel="det(Σ_pose)^(1/6)", title="D-optimality (Eq. 4)")
+    for a in axes.flat:
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
 def write_html(run, metrics, images):
     rows = "\n".join(
         f"<tr><td>{html.escape(k)}</td><td>{html.escape(format_value(v))}</td></tr>"
@@ -107,6 +156,11 @@ def main():
         flight_plot(control, run / "flight.png")
         tracking_plot(control, groundtruth, run / "tracking.png")
         images = ["flight.png", "tracking.png"]
+    if (run / "estimator.csv").is_file() and len(groundtruth) > 1:
+        cameras, est = load_estimator_csv(run / "estimator.csv")
+        if est is not None and len(est) > 1:
+            estimator_plot(cameras, est, groundtruth, run / "estimator.png")
+            images.append("estimator.png")
     # Sample camera frames (output.frames_every_s): the latest of each camera.
     frames = run / "frames"
     if frames.is_dir():
