@@ -100,8 +100,9 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
   for (std::size_t i = 0; i < p.events.size(); ++i) {
     const EventParams& e = p.events[i];
     const std::string key = "events[" + std::to_string(i) + "]";
-    if (e.lights_off.empty() && e.lights_on.empty() && !e.ffc)
-      throw ConfigError(Locate(doc, "events") + ": " + key + " does nothing (lights_off, lights_on or ffc)");
+    if (e.lights_off.empty() && e.lights_on.empty() && !e.ffc && e.camera_off.empty() && e.camera_on.empty())
+      throw ConfigError(Locate(doc, "events") + ": " + key +
+                        " does nothing (lights_off, lights_on, ffc, camera_off or camera_on)");
     for (const std::string* group : {&e.lights_off, &e.lights_on})
       if (!group->empty() && world.SetLights(*group, true) == 0)
         throw ConfigError(Locate(doc, "events") + ": " + key + ": no light named '" + *group +

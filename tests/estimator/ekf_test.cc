@@ -176,3 +176,73 @@ INSTANTIATE_TEST_SUITE_P(Cameras, EkfSyntheticWall, ::testing::Values(false, tru
 
 }  // namespace
 }  // namespace murk::estimator
+
+namespace murk::estimator {
+namespace {
+
+// Both cameras on the wall; the visible camera drops out from 4 s to 8 s
+// (no frames) and the thermal camera freezes for an FFC at 5 s (0.4 s of
+// repeated, flagged frames).  The filter must suspend, drop and take back
+// the cameras and keep its estimate.
+TEST(EkfFaults, VisibleDropoutAndThermalFfcAreSurvived) {
+  CameraRig rig;
+  const CameraIntrinsics k{320, 240, 250.0, 250.0, 159.5, 119.5, -0.05, 0.01, 0.0, 0.0};
+  rig.visible.intrinsics = rig.thermal.intrinsics = k;
+  rig.visible.mount = CameraMount{{0.14, 0.03, -0.06}, {0.0, 0.15, 0.0}, 0.0};
+  rig.thermal.mount = CameraMount{{0.14, -0.03, -0.06}, {0.0, 0.15, 0.0}, 0.0};
+  ImuNoiseParams imu;
+  EkfParams params;
+  params.visible.intensity_sigma = 5.0;
+  params.max_landmarks = 30;
+  EntropyMaskConfig mask;
+  mask.enabled = false;
+  const Pose start = TrueAt(0.0);
+  Ekf ekf(params, rig, imu, mask, CornerParams{}, start.p, 0.0);
+  WallCamera visible(k, rig.visible.mount, false), thermal(k, rig.thermal.mount, true);
+  std::mt19937_64 rng(3);
+  int fv = 0, ft = 0;
+  Image frozen;
+  std::vector<std::string> events;
+  int visible_tracked_after = 0, thermal_suspended = 0;
+  for (int i = 0; i <= 12 * 200; ++i) {
+    const double t = i / 200.0;
+    while (fv / 20.0 <= t + 1e-12) {
+      const double tv = fv++ / 20.0;
+      if (tv < 4.0 || tv >= 8.0) ekf.AddImage(visible.Render(tv));
+    }
+    while (ft / 30.0 <= t + 1e-12) {
+      const double tt = ft++ / 30.0;
+      Image im = thermal.Render(tt);
+      if (tt >= 5.0 && tt < 5.4) {  // the FFC repeats the last frame, flagged
+        frozen.t_ns = im.t_ns;
+        frozen.frozen = true;
+        im = frozen;
+      } else {
+        frozen = im;
+      }
+      ekf.AddImage(im);
+    }
+    ekf.AddImu(ImuAt(t, rng, imu));
+    for (const auto& rep : ekf.TakeReports()) {
+      if (rep.camera == "thermal" && rep.suspended) ++thermal_suspended;
+      if (rep.camera == "visible" && ToSeconds(rep.odometry.t_ns) > 9.0)
+        visible_tracked_after = std::max(visible_tracked_after, rep.tracked[0]);
+    }
+    for (const auto& e : ekf.TakeEvents()) events.push_back(e.text);
+  }
+  auto logged = [&](const std::string& text) {
+    for (const auto& e : events)
+      if (e.find(text) != std::string::npos) return true;
+    return false;
+  };
+  EXPECT_TRUE(logged("visible: no usable frame")) << "the dropout was not noticed";
+  EXPECT_TRUE(logged("thermal: frozen frame, updates suspended"));
+  EXPECT_TRUE(logged("thermal: frames move again, updates resumed"));
+  EXPECT_GE(thermal_suspended, 10);  // 0.4 s at 30 Hz
+  EXPECT_GT(visible_tracked_after, 5) << "the visible camera was not taken back";
+  EXPECT_FALSE(ekf.diverged());
+  EXPECT_LT((ekf.Estimate().p_W - TrueAt(12.0).p).norm(), 0.1);
+}
+
+}  // namespace
+}  // namespace murk::estimator

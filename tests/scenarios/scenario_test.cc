@@ -94,6 +94,13 @@ TEST_F(BadScenario, WindowThatCanNeverFill) {
             path_ + ":6: estimator.entropy_mask.thermal.min_candidate_frames: 4 frames of a window of 3 can never be reached");
 }
 
+TEST_F(BadScenario, EventsMustDoSomethingAndNameACamera) {
+  EXPECT_EQ(Error(head_ + "events:\n  - {time_s: 1.0}\n"),
+            path_ + ":4: events: events[0] does nothing (lights_off, lights_on, ffc, camera_off or camera_on)");
+  EXPECT_EQ(Error(head_ + "events:\n  - {time_s: 1.0, camera_off: visible}\n  - {time_s: 2.0, camera_on: visible}\n"), "");
+  EXPECT_NE(Error(head_ + "events:\n  - {time_s: 1.0, camera_off: infrared}\n").find("camera_off"), std::string::npos);
+}
+
 TEST_F(BadScenario, OverrideOfAScalarDocument) {
   EXPECT_EQ(Error("42\n", {"seed=3"}), path_ + ":1: the top level must be a map of keys");
 }
