@@ -373,6 +373,7 @@ void Ekf::ProcessImage(const Image& image) {
     report.suspended = true;
   } else {
     if (cam.suspended) Log(t_ns_, image.camera + ": frames move again, updates resumed");
+    if (cam.dropped) Log(t_ns_, image.camera + ": frames again after a dropout, new landmarks");
     cam.suspended = false;
     cam.dropped = false;
     cam.last_active_ns = t_ns_;

@@ -236,6 +236,7 @@ TEST(EkfFaults, VisibleDropoutAndThermalFfcAreSurvived) {
     return false;
   };
   EXPECT_TRUE(logged("visible: no usable frame")) << "the dropout was not noticed";
+  EXPECT_TRUE(logged("visible: frames again after a dropout"));
   EXPECT_TRUE(logged("thermal: frozen frame, updates suspended"));
   EXPECT_TRUE(logged("thermal: frames move again, updates resumed"));
   EXPECT_GE(thermal_suspended, 10);  // 0.4 s at 30 Hz
