@@ -324,6 +324,7 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
     P_(k, k) = P_(k + 1, k + 1) = sb * sb;
     P_(k + 2, k + 2) = params_.initial_inverse_depth_sigma * params_.initial_inverse_depth_sigma;
     taken.push_back(c.uv);
+    recent_insertions_ns_.push_back(t_ns_);
     ++report.inserted[static_cast<std::size_t>(camera)];
     ++inserted_total_[static_cast<std::size_t>(camera)];
     ++next_free;
@@ -341,7 +342,12 @@ void Ekf::CheckHealth(std::int64_t t_ns) {
     why = "speed " + std::to_string(x_.v_W.norm()) + " m/s";
   else if (pos_sigma > params_.max_position_sigma_m)
     why = "position sigma " + std::to_string(pos_sigma) + " m";
+  while (!recent_insertions_ns_.empty() && recent_insertions_ns_.front() <= t_ns - 1'000'000'000)
+    recent_insertions_ns_.pop_front();
+  if (why.empty() && static_cast<int>(recent_insertions_ns_.size()) > params_.max_insertions_per_s)
+    why = std::to_string(recent_insertions_ns_.size()) + " landmarks inserted in 1 s";
   if (why.empty()) return;
+  recent_insertions_ns_.clear();
   diverged_ = true;
   ++resets_;
   Log(t_ns, "divergence (" + why + "): reset, pose kept, landmarks dropped");

@@ -85,6 +85,10 @@ struct EkfParams {
   double inverse_depth_walk{1e-3};            // (1/m)/√s
   double max_speed_m_s{20.0};                 // divergence
   double max_position_sigma_m{20.0};          // divergence
+  // Divergence by churn (Bloesch's "many new initialisations"): more
+  // insertions than this within the last second mean landmarks no longer
+  // survive their first updates — the filter is lost even if it is confident.
+  int max_insertions_per_s{60};
   EkfCameraParams visible;
   EkfCameraParams thermal{8.0, 12.0, 15.0, 24.0, 0.5, true};
 
@@ -117,6 +121,7 @@ struct EkfParams {
     v("inverse_depth_walk", inverse_depth_walk, NonNegative());
     v("max_speed_m_s", max_speed_m_s, Positive());
     v("max_position_sigma_m", max_position_sigma_m, Positive());
+    v("max_insertions_per_s", max_insertions_per_s, InRange(1, 100000));
     v("visible", visible);
     v("thermal", thermal);
   }
@@ -228,6 +233,7 @@ class Ekf {
   std::vector<FrameReport> reports_;
   std::vector<FilterEvent> events_;
   std::array<int, kCameras> inserted_total_{};
+  std::deque<std::int64_t> recent_insertions_ns_;  // the last second's
   int resets_{0};
   bool diverged_{false};
 };
