@@ -1,7 +1,5 @@
 #include "estimator/ekf.h"
 
-#include <time.h>
-
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
@@ -12,15 +10,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "estimator/so3.h"
+#include "models/cpu_clock.h"
 
 namespace murk::estimator {
 namespace {
-
-double ThreadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 int CameraOf(const std::string& name) { return name == "thermal" ? 1 : 0; }
 const char* NameOf(int c) { return c == 1 ? "thermal" : "visible"; }
@@ -144,7 +137,7 @@ void Ekf::AddImu(const ImuSample& sample) {
   }
   while (!queue_.empty()) {
     const Image& front = queue_.front();
-    const std::int64_t t_exp = front.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(CameraOf(front.camera))].time_offset_s);
+    const std::int64_t t_exp = ExposureNs(front);
     if (t_exp > sample.t_ns) break;
     PropagateTo(t_exp, held);
     ProcessImage(front);
@@ -154,10 +147,14 @@ void Ekf::AddImu(const ImuSample& sample) {
   last_sample_ = sample;
 }
 
+std::int64_t Ekf::ExposureNs(const Image& image) const {
+  return image.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(CameraOf(image.camera))].time_offset_s);
+}
+
 void Ekf::AddImage(const Image& image) {
   const int c = CameraOf(image.camera);
   if (!initialized_ || !cams_[static_cast<std::size_t>(c)].enabled) return;
-  const std::int64_t t_exp = image.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(c)].time_offset_s);
+  const std::int64_t t_exp = ExposureNs(image);
   if (t_exp < t_ns_) {
     Log(image.t_ns, std::string(image.camera) + ": image older than the filter, skipped");
     return;
@@ -166,11 +163,8 @@ void Ekf::AddImage(const Image& image) {
     ProcessImage(image);
     return;
   }
-  auto exp_of = [&](const Image& im) {
-    return im.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(CameraOf(im.camera))].time_offset_s);
-  };
   auto it = std::upper_bound(queue_.begin(), queue_.end(), t_exp,
-                             [&](std::int64_t t, const Image& im) { return t < exp_of(im); });
+                             [&](std::int64_t t, const Image& im) { return t < ExposureNs(im); });
   queue_.insert(it, image);
 }
 
@@ -178,10 +172,10 @@ void Ekf::PropagateTo(std::int64_t t_ns, const ImuSample& held) {
   if (t_ns <= t_ns_) return;
   const double dt = ToSeconds(t_ns - t_ns_);
   Transition tr;
-  const FilterState before = x_;
-  x_ = Propagate(before, held.omega_B, held.f_B, dt, &tr);
+  FilterState next = Propagate(x_, held.omega_B, held.f_B, dt, &tr);
   const std::array<bool, kCameras> online = {cams_[0].params.estimate_extrinsics, cams_[1].params.estimate_extrinsics};
-  PropagateCovariance(P_, before, tr, noise_, online);
+  PropagateCovariance(P_, x_, tr, noise_, online);  // the state before the step: its landmarks and owners
+  x_ = std::move(next);
   t_ns_ = t_ns;
 }
 
@@ -266,22 +260,17 @@ bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
 
 void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& pyramid, FrameReport& report) {
   CameraRuntime& cam = cams_[static_cast<std::size_t>(camera)];
-  const EntropyMask mask = cam.mask.Update(image);
-  std::vector<int> free_slots;
+  const EntropyMask mask = cam.mask.Update(image);  // every frame: the temporal window
+  std::vector<int> free_slots, own;
   std::vector<double> rhos;
-  cv::Mat allowed = mask.PixelMask(image.size());
   for (int i = 0; i < params_.max_landmarks; ++i) {
     const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];
     if (!l.active) {
       free_slots.push_back(i);
-      continue;
+    } else if (l.camera == camera) {
+      own.push_back(i);
+      rhos.push_back(l.rho);
     }
-    if (l.camera != camera) continue;
-    rhos.push_back(l.rho);
-    Eigen::Vector2d uv;
-    if (cam.model.Project(l.bearing(), &uv))
-      cv::circle(allowed, cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y()))),
-                 static_cast<int>(cam.params.min_feature_distance_px), cv::Scalar(0), cv::FILLED);
   }
   // Corners only when enough slots are free (or the camera has none): the
   // detector costs more than the mask, and landmarks come in batches.
@@ -289,6 +278,13 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
                              !rhos.empty())) {
     cam.last_candidates.clear();
     return;
+  }
+  cv::Mat allowed = mask.PixelMask(image.size());
+  for (int i : own) {
+    Eigen::Vector2d uv;
+    if (cam.model.Project(x_.landmarks[static_cast<std::size_t>(i)].bearing(), &uv))
+      cv::circle(allowed, cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y()))),
+                 static_cast<int>(cam.params.min_feature_distance_px), cv::Scalar(0), cv::FILLED);
   }
   cam.last_candidates = DetectCorners(image, allowed, corners_, NameOf(camera));
   std::vector<CornerCandidate> ranked = BestAcrossCameras({cams_[0].last_candidates, cams_[1].last_candidates}, corners_);

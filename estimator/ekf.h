@@ -202,6 +202,8 @@ class Ekf {
     bool dropped{false};
   };
 
+  /// The image's exposure time on the IMU clock: stamp − its camera's offset.
+  std::int64_t ExposureNs(const Image& image) const;
   void Initialize(std::int64_t t_ns);
   void PropagateTo(std::int64_t t_ns, const ImuSample& sample);
   void ProcessImage(const Image& image);

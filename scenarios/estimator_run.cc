@@ -1,34 +1,21 @@
 #include "scenarios/estimator_run.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
+#include "controller/attitude_controller.h"
+#include "models/cpu_clock.h"
 #include "scenarios/trajectory_metrics.h"
 
 namespace murk {
 namespace {
-
-double ThreadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 std::FILE* Open(const std::filesystem::path& p) {
   std::FILE* f = std::fopen(p.c_str(), "w");
   if (!f) throw std::runtime_error(p.string() + ": cannot write");
   return f;
 }
-
-double Yaw(const Eigen::Quaterniond& q) {
-  const Eigen::Matrix3d R = q.toRotationMatrix();
-  return std::atan2(R(1, 0), R(0, 0));
-}
-
-CameraRig RigOf(const SensorsParams& s) { return CameraRig{s.visible, s.thermal}; }
 
 }  // namespace
 
@@ -49,8 +36,8 @@ nlohmann::ordered_json EstimatorMetrics::ToJson() const {
 }
 
 EstimatorRun::EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder)
-    : ekf_(scenario.params.estimator.ekf, RigOf(scenario.params.sensors), scenario.params.sensors.imu,
-           scenario.params.estimator.entropy_mask, scenario.params.estimator.corners, start.p_W_B, Yaw(start.q_W_B)) {
+    : ekf_(scenario.params.estimator.ekf, scenario.rig(), scenario.params.sensors.imu,
+           scenario.params.estimator.entropy_mask, scenario.params.estimator.corners, start.p_W_B, controller::YawOf(start.q_W_B)) {
   tum_ = Open(folder / "estimate.tum");
   csv_ = Open(folder / "estimator.csv");
   log_ = Open(folder / "estimator.log");

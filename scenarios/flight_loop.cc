@@ -1,12 +1,11 @@
 #include "scenarios/flight_loop.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cmath>
 
 #include "controller/figure8_trajectory.h"
 #include "controller/waypoint_trajectory.h"
+#include "models/cpu_clock.h"
 
 namespace murk {
 namespace {
@@ -26,12 +25,6 @@ std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
 // Touch-down: back at the rest height, nearly still.
 constexpr double kLandedHeight_m = 0.03;
 constexpr double kLandedSpeed_m_s = 0.1;
-
-double ThreadCpuMs() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
 
 }  // namespace
 
