@@ -60,6 +60,7 @@ struct EkfCameraParams {
 struct EkfParams {
   bool enabled{true};
   int max_landmarks{25};
+  int max_landmarks_per_camera{20};   // no camera holds the whole pool: one that returns gets slots
   PatchParams patch;
   int max_iterations{10};
   double iteration_tolerance_px{0.01};
@@ -96,6 +97,7 @@ struct EkfParams {
   void Visit(V& v) {
     v("enabled", enabled);
     v("max_landmarks", max_landmarks, InRange(1, 200));
+    v("max_landmarks_per_camera", max_landmarks_per_camera, InRange(1, 200));
     v("patch", patch);
     v("max_iterations", max_iterations, InRange(1, 100));
     v("iteration_tolerance_px", iteration_tolerance_px, Positive());

@@ -4,9 +4,20 @@
 // insertion.
 //
 // FAST needs 8 bits: a 14-bit thermal image is stretched between its 0.5 %
-// and 99.5 % quantiles for detection only (as ROVTIO does); the Shi–Tomasi
-// score λ_min of the 2×2 structure tensor over a 7×7 window is taken on that
-// same 8-bit image, so that scores of both spectra compare.
+// and 99.5 % quantiles for detection only (as ROVTIO does); the score is
+// taken on that same 8-bit image, so that scores of both spectra compare.
+//
+// As in ROVIO, corners are detected and scored on the pyramid levels the
+// filter tracks its patches on (`first_level`..`last_level`, level l+1 =
+// pyrDown(level l), level-0 pixel u is u/2^l on level l): FAST runs on each
+// of those levels, and the score is the multilevel Shi–Tomasi value
+//   s(u) = λ_min( Σ_l  (1/49) Σ_{7×7 window at u/2^l} [g_x², g_x·g_y; g_x·g_y, g_y²] ),
+// with (g_x, g_y) the normalised Sobel gradient of level l (a unit step
+// gives 1).  Structure smaller than a level-1 pixel — a dust grain, a hot
+// pixel — is averaged away before it can win a bucket; a corner that the
+// patch can align on keeps its score.  Candidates closer than
+// `min_distance_px` (level 0) to a better one are dropped (the same corner
+// found on two levels).
 #pragma once
 
 #include <opencv2/core.hpp>
@@ -25,6 +36,9 @@ struct CornerParams {
   int per_bucket{3};
   int max_candidates{40};       // across both cameras
   int border_px{8};             // patches must fit
+  int first_level{1};           // pyramid levels of detection and scoring (ROVIO: 1..2)
+  int last_level{2};
+  double min_distance_px{8.0};  // between candidates of one camera, level-0 pixels
 
   template <class V>
   void Visit(V& v) {
@@ -35,20 +49,25 @@ struct CornerParams {
     v("per_bucket", per_bucket, InRange(1, 1000));
     v("max_candidates", max_candidates, InRange(1, 10000));
     v("border_px", border_px, InRange(0, 64));
+    v("first_level", first_level, InRange(0, 4));
+    v("last_level", last_level, InRange(0, 4));
+    v("min_distance_px", min_distance_px, NonNegative());
   }
 };
 
 struct CornerCandidate {
   std::string camera;  // "visible" or "thermal"
   cv::Point2f uv;      // pixel (OpenCV convention)
-  double score{0.0};   // Shi–Tomasi λ_min on the detection image
+  double score{0.0};   // multilevel Shi–Tomasi λ_min on the detection image
 };
 
 /// The 8-bit image FAST runs on (8-bit input unchanged).
 cv::Mat DetectionImage(const cv::Mat& image);
 
-/// Shi–Tomasi λ_min at (x, y) of an 8-bit image (7×7 window, Sobel gradients).
-double ShiTomasiScore(const cv::Mat& image8, int x, int y);
+/// The multilevel Shi–Tomasi score s(u) at level-0 pixel `uv` of an 8-bit
+/// image, over levels params.first_level..last_level; 0 where a level's
+/// window does not fit.
+double ShiTomasiScore(const cv::Mat& image8, cv::Point2f uv, const CornerParams& params);
 
 /// FAST corners of one camera's image inside `mask` (CV_8U, 255 = allowed),
 /// scored, at most per_bucket per bucket, best first.

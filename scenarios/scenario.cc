@@ -89,6 +89,13 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
       throw ConfigError(Locate(doc, key) + ": " + std::to_string(m.min_candidate_frames) +
                         " frames of a window of " + std::to_string(m.window_frames) + " can never be reached");
   }
+  const std::pair<const char*, std::pair<int, int>> level_ranges[] = {
+      {"estimator.corners", {p.estimator.corners.first_level, p.estimator.corners.last_level}},
+      {"estimator.ekf.patch", {p.estimator.ekf.patch.first_level, p.estimator.ekf.patch.last_level}}};
+  for (const auto& [key, levels] : level_ranges)
+    if (levels.first > levels.second)
+      throw ConfigError(Locate(doc, std::string(key) + ".last_level") + ": level " + std::to_string(levels.second) +
+                        " is below first_level " + std::to_string(levels.first));
 
   // Load the world once: a model that does not load, or an event naming a
   // light group that does not exist, is an input error found before the run.

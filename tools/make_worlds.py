@@ -9,7 +9,8 @@ Writes, with fixed seeds (the output is committed):
                                    half (x < 12.5 m) and a dark half
   models/worlds/mine_drift.xml     an 80 m drift, about 4 x 4 m, rough rock,
                                    rails, timber sets, pole markers every 10 m
-  models/worlds/assets/mine_*.png  the drift's rock heightfields
+  models/worlds/assets/mine_*.png  the drift's rock heightfields and albedo
+  models/worlds/assets/shop_*.png  the hall's concrete albedo
 Material names are the keys of models/materials/thermal.yaml.
 """
 from pathlib import Path
@@ -45,9 +46,23 @@ def fbm(rng, rows, cols, octaves=5, base=4):
     return (out - out.min()) / (out.max() - out.min())
 
 
+def tileable_rock(rng, size, light, dark, finest=2.0, coarsest=64.0, slope=1.6):
+    """An RGB albedo tile (uint8) of fractal noise that wraps at its edges:
+    white noise shaped in the Fourier domain to a 1/f^slope amplitude
+    spectrum between wavelengths of `finest` and `coarsest` texels, mapped
+    linearly from `dark` to `light` (RGB in [0, 1])."""
+    f = np.hypot(*np.meshgrid(np.fft.fftfreq(size), np.fft.fftfreq(size)))
+    band = (f >= 1.0 / coarsest) & (f <= 1.0 / finest)
+    spectrum = np.fft.fft2(rng.standard_normal((size, size))) * band / np.maximum(f, 1e-9) ** slope
+    h = np.real(np.fft.ifft2(spectrum))
+    h = np.clip(0.5 + h / (5.0 * h.std()), 0.0, 1.0)
+    rgb = np.array(dark)[None, None, :] + h[:, :, None] * (np.array(light) - np.array(dark))[None, None, :]
+    return (255.0 * rgb).round().astype(np.uint8)
+
+
 def texture_assets(extra=""):
     return f"""
-    <texture name="concrete_tex" type="2d" builtin="flat" rgb1="0.55 0.55 0.53" mark="random" random="0.35" markrgb="0.3 0.3 0.3" width="512" height="512"/>
+    <texture name="concrete_tex" type="2d" file="assets/shop_concrete_albedo.png"/>
     <texture name="wall_tex" type="2d" builtin="checker" rgb1="0.62 0.6 0.55" rgb2="0.5 0.48 0.44" mark="random" random="0.15" markrgb="0.25 0.25 0.25" width="512" height="512"/>
     <texture name="machine_tex" type="2d" builtin="checker" rgb1="0.2 0.35 0.5" rgb2="0.15 0.25 0.38" mark="edge" markrgb="0.9 0.85 0.2" width="256" height="256"/>
     <texture name="hot_tex" type="2d" builtin="checker" rgb1="0.55 0.25 0.2" rgb2="0.4 0.18 0.15" mark="random" random="0.2" markrgb="0.9 0.9 0.9" width="256" height="256"/>
@@ -69,6 +84,12 @@ def texture_assets(extra=""):
 def machine_shop():
     rng = np.random.default_rng(20190301)
     L, Wd, H = 25.0, 15.0, 6.0
+    # Concrete albedo: a 2 m tile of 4 mm texels with stains and aggregate
+    # from 1 cm to 20 cm, visible at the camera's pixel footprint.
+    (WORLDS / "assets").mkdir(parents=True, exist_ok=True)
+    mpimg.imsave(WORLDS / "assets" / "shop_concrete_albedo.png",
+                 tileable_rock(np.random.default_rng(20190304), 512, (0.68, 0.67, 0.64), (0.36, 0.36, 0.34),
+                               finest=2.5, coarsest=48.0, slope=1.3))
     g = []  # geoms
     add = g.append
     add(f'<geom name="floor" type="plane" size="{L/2} {Wd/2} 0.1" pos="{L/2} 0 0" material="concrete"/>')
@@ -139,6 +160,14 @@ def mine_drift():
         if name == "floor":
             h = 0.35 * h + 0.65 * fbm(rng, rows, cols, octaves=3, base=2) * 0.3
         mpimg.imsave(assets / f"mine_{name}.png", h, cmap="gray", vmin=0.0, vmax=1.0)
+    texture_rng = np.random.default_rng(20190303)  # its own: the geometry stays as it was
+    # Rock albedo: a 2 m tile of 4 mm texels with structure from 1 cm to 25 cm
+    # (gravel, cracks, stains), so that the LED-lit rock shows texture at the
+    # camera's 3-8 mm pixel footprint, as in the paper's Fig. 1b and 5c.
+    mpimg.imsave(assets / "mine_rock_albedo.png",
+                 tileable_rock(texture_rng, 512, (0.55, 0.5, 0.45), (0.16, 0.14, 0.12), finest=2.5, coarsest=64.0))
+    mpimg.imsave(assets / "mine_floor_albedo.png",
+                 tileable_rock(texture_rng, 512, (0.6, 0.55, 0.5), (0.14, 0.13, 0.12), finest=2.5, coarsest=48.0))
     g = []
     add = g.append
     cx = L / 2 - 5.0  # the drift runs from x = -5 to 75 m
@@ -169,8 +198,8 @@ def mine_drift():
         add(f'<geom name="wet{i}" type="box" size="1.5 0.5 0.005" pos="{x} {y} 0.25" material="wet_rock"/>')
     body = "\n    ".join(g)
     extra = """
-    <texture name="rock_tex" type="2d" builtin="flat" rgb1="0.42 0.38 0.33" mark="random" random="0.5" markrgb="0.25 0.22 0.2" width="512" height="512"/>
-    <texture name="rock_floor_tex" type="2d" builtin="flat" rgb1="0.38 0.34 0.3" mark="random" random="0.6" markrgb="0.55 0.5 0.45" width="512" height="512"/>
+    <texture name="rock_tex" type="2d" file="assets/mine_rock_albedo.png"/>
+    <texture name="rock_floor_tex" type="2d" file="assets/mine_floor_albedo.png"/>
     <material name="rock" texture="rock_tex" texrepeat="40 3" specular="0.05"/>
     <material name="rock_floor" texture="rock_floor_tex" texrepeat="40 3" specular="0.05"/>
     <material name="wet_rock" rgba="0.2 0.19 0.18 1" specular="0.6"/>

@@ -8,7 +8,7 @@
     <quality shadowsize="1024"/>
   </visual>
   <asset>
-    <texture name="concrete_tex" type="2d" builtin="flat" rgb1="0.55 0.55 0.53" mark="random" random="0.35" markrgb="0.3 0.3 0.3" width="512" height="512"/>
+    <texture name="concrete_tex" type="2d" file="assets/shop_concrete_albedo.png"/>
     <texture name="wall_tex" type="2d" builtin="checker" rgb1="0.62 0.6 0.55" rgb2="0.5 0.48 0.44" mark="random" random="0.15" markrgb="0.25 0.25 0.25" width="512" height="512"/>
     <texture name="machine_tex" type="2d" builtin="checker" rgb1="0.2 0.35 0.5" rgb2="0.15 0.25 0.38" mark="edge" markrgb="0.9 0.85 0.2" width="256" height="256"/>
     <texture name="hot_tex" type="2d" builtin="checker" rgb1="0.55 0.25 0.2" rgb2="0.4 0.18 0.15" mark="random" random="0.2" markrgb="0.9 0.9 0.9" width="256" height="256"/>

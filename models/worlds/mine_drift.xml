@@ -7,7 +7,7 @@
     <headlight active="0" ambient="0 0 0" diffuse="0 0 0" specular="0 0 0"/>
   </visual>
   <asset>
-    <texture name="concrete_tex" type="2d" builtin="flat" rgb1="0.55 0.55 0.53" mark="random" random="0.35" markrgb="0.3 0.3 0.3" width="512" height="512"/>
+    <texture name="concrete_tex" type="2d" file="assets/shop_concrete_albedo.png"/>
     <texture name="wall_tex" type="2d" builtin="checker" rgb1="0.62 0.6 0.55" rgb2="0.5 0.48 0.44" mark="random" random="0.15" markrgb="0.25 0.25 0.25" width="512" height="512"/>
     <texture name="machine_tex" type="2d" builtin="checker" rgb1="0.2 0.35 0.5" rgb2="0.15 0.25 0.38" mark="edge" markrgb="0.9 0.85 0.2" width="256" height="256"/>
     <texture name="hot_tex" type="2d" builtin="checker" rgb1="0.55 0.25 0.2" rgb2="0.4 0.18 0.15" mark="random" random="0.2" markrgb="0.9 0.9 0.9" width="256" height="256"/>
@@ -23,8 +23,8 @@
     <material name="shelf_metal" texture="metal_tex" texrepeat="1 4" specular="0.5"/>
     <material name="pipe_warm" rgba="0.5 0.52 0.55 1" specular="0.6"/>
     <material name="radiator" texture="metal_tex" texrepeat="4 1" rgba="0.9 0.9 0.9 1" specular="0.4"/>
-    <texture name="rock_tex" type="2d" builtin="flat" rgb1="0.42 0.38 0.33" mark="random" random="0.5" markrgb="0.25 0.22 0.2" width="512" height="512"/>
-    <texture name="rock_floor_tex" type="2d" builtin="flat" rgb1="0.38 0.34 0.3" mark="random" random="0.6" markrgb="0.55 0.5 0.45" width="512" height="512"/>
+    <texture name="rock_tex" type="2d" file="assets/mine_rock_albedo.png"/>
+    <texture name="rock_floor_tex" type="2d" file="assets/mine_floor_albedo.png"/>
     <material name="rock" texture="rock_tex" texrepeat="40 3" specular="0.05"/>
     <material name="rock_floor" texture="rock_floor_tex" texrepeat="40 3" specular="0.05"/>
     <material name="wet_rock" rgba="0.2 0.19 0.18 1" specular="0.6"/>

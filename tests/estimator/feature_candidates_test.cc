@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <opencv2/imgproc.hpp>
 
 namespace murk::estimator {
@@ -66,14 +67,53 @@ TEST(Corners, BestAcrossCamerasKeepsTheHighestScoresOfBoth) {
   EXPECT_EQ(best[2].score, 30);
 }
 
-TEST(Corners, ShiTomasiIsZeroOnFlatAndOnAnEdgeHighOnACorner) {
-  cv::Mat img(40, 40, CV_8U, cv::Scalar(50));
-  EXPECT_NEAR(ShiTomasiScore(img, 20, 20), 0.0, 1e-12);
-  img(cv::Rect(20, 0, 20, 40)).setTo(200);  // a vertical edge
-  EXPECT_NEAR(ShiTomasiScore(img, 20, 20), 0.0, 1e-9);
-  cv::Mat corner(40, 40, CV_8U, cv::Scalar(50));
-  corner(cv::Rect(20, 20, 20, 20)).setTo(200);
-  EXPECT_GT(ShiTomasiScore(corner, 20, 20), 100.0);
+TEST(Corners, ShiTomasiIsZeroOnFlatAndOnAnEdgeHighOnACornerOnEveryLevelRange) {
+  for (const auto& [first, last] : {std::pair{0, 0}, std::pair{1, 2}}) {
+    CornerParams p;
+    p.first_level = first;
+    p.last_level = last;
+    cv::Mat img(80, 80, CV_8U, cv::Scalar(50));
+    EXPECT_NEAR(ShiTomasiScore(img, {40, 40}, p), 0.0, 1e-12);
+    img(cv::Rect(40, 0, 40, 80)).setTo(200);  // a vertical edge
+    EXPECT_NEAR(ShiTomasiScore(img, {40, 40}, p), 0.0, 1e-9);
+    cv::Mat corner(80, 80, CV_8U, cv::Scalar(50));
+    corner(cv::Rect(40, 40, 40, 40)).setTo(200);
+    EXPECT_GT(ShiTomasiScore(corner, {40, 40}, p), 100.0) << "levels " << first << ".." << last;
+  }
+}
+
+// A single bright pixel (a dust grain) passes the score threshold on the
+// full image, but on the levels the filter tracks it is averaged away, while
+// a real corner keeps its score.
+TEST(Corners, AOnePixelSpeckleLosesToARealCornerOnTheTrackingLevels) {
+  cv::Mat speckle(80, 80, CV_8U, cv::Scalar(50));
+  speckle.at<std::uint8_t>(40, 40) = 200;
+  cv::Mat corner(80, 80, CV_8U, cv::Scalar(50));
+  corner(cv::Rect(40, 40, 40, 40)).setTo(200);
+  CornerParams full, tracking;
+  full.first_level = full.last_level = 0;
+  const double speckle_full = ShiTomasiScore(speckle, {40, 40}, full);
+  const double corner_full = ShiTomasiScore(corner, {40, 40}, full);
+  const double speckle_tracking = ShiTomasiScore(speckle, {40, 40}, tracking);
+  const double corner_tracking = ShiTomasiScore(corner, {40, 40}, tracking);
+  std::printf("level 0: speckle %.0f corner %.0f; levels 1-2: speckle %.1f corner %.0f\n", speckle_full,
+              corner_full, speckle_tracking, corner_tracking);
+  EXPECT_GT(speckle_full, tracking.min_score);
+  EXPECT_LT(speckle_tracking, tracking.min_score);
+  EXPECT_GT(corner_tracking, 10.0 * tracking.min_score);
+}
+
+TEST(Corners, ACornerSeenOnTwoLevelsIsOneCandidate) {
+  CornerParams p;
+  p.min_distance_px = 8.0;
+  cv::Mat img(120, 120, CV_8U, cv::Scalar(30));
+  img(cv::Rect(60, 60, 60, 60)).setTo(220);
+  cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
+  const auto corners = DetectCorners(img, cv::Mat(), p, "visible");
+  ASSERT_EQ(corners.size(), 1u);
+  const float one_pixel_of_the_last_level = static_cast<float>(1 << p.last_level);
+  EXPECT_NEAR(corners[0].uv.x, 60.0f, one_pixel_of_the_last_level);
+  EXPECT_NEAR(corners[0].uv.y, 60.0f, one_pixel_of_the_last_level);
 }
 
 }  // namespace

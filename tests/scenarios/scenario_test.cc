@@ -94,6 +94,13 @@ TEST_F(BadScenario, WindowThatCanNeverFill) {
             path_ + ":6: estimator.entropy_mask.thermal.min_candidate_frames: 4 frames of a window of 3 can never be reached");
 }
 
+TEST_F(BadScenario, PyramidLevelsInTheWrongOrder) {
+  EXPECT_EQ(Error(head_ + "estimator:\n  corners: {first_level: 2, last_level: 1}\n"),
+            path_ + ":5: estimator.corners.last_level: level 1 is below first_level 2");
+  EXPECT_EQ(Error(head_ + "estimator:\n  ekf:\n    patch: {first_level: 2, last_level: 0}\n"),
+            path_ + ":6: estimator.ekf.patch.last_level: level 0 is below first_level 2");
+}
+
 TEST_F(BadScenario, EventsMustDoSomethingAndNameACamera) {
   EXPECT_EQ(Error(head_ + "events:\n  - {time_s: 1.0}\n"),
             path_ + ":4: events: events[0] does nothing (lights_off, lights_on, ffc, camera_off or camera_on)");
