@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 
 namespace murk::estimator {
@@ -26,6 +29,37 @@ std::vector<double> GaussianBinWeights(const EntropyMaskParams& params) {
     w[i] = std::exp(-0.5 * d * d);
   }
   return w;
+}
+
+namespace {
+
+// |I ∗ N| at every fourth pixel of every second row, inside the border
+// (≈ 38 000 samples of a 640 × 480 frame: the median to about 1 %).
+template <class T>
+std::vector<float> NoiseResponses(const cv::Mat& image) {
+  std::vector<float> out;
+  out.reserve(static_cast<std::size_t>(image.total() / 8 + 1));
+  for (int y = 1; y < image.rows - 1; y += 2) {
+    const T* a = image.ptr<T>(y - 1);
+    const T* b = image.ptr<T>(y);
+    const T* c = image.ptr<T>(y + 1);
+    for (int x = 1; x < image.cols - 1; x += 4) {
+      const int r = (a[x - 1] + a[x + 1] + c[x - 1] + c[x + 1]) - 2 * (a[x] + b[x - 1] + b[x + 1] + c[x]) + 4 * b[x];
+      out.push_back(static_cast<float>(std::abs(r)));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+double NoiseSigma(const cv::Mat& image) {
+  CV_Assert(image.type() == CV_8U || image.type() == CV_16U);
+  if (image.rows < 3 || image.cols < 3) return 0.0;
+  std::vector<float> r = image.type() == CV_8U ? NoiseResponses<std::uint8_t>(image) : NoiseResponses<std::uint16_t>(image);
+  const auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
+  std::nth_element(r.begin(), mid, r.end());
+  return *mid / (0.6745 * 6.0);
 }
 
 RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams& params) {
@@ -62,13 +96,14 @@ RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams
   out.cols = params.grid_cols;
   out.rows = params.grid_rows;
   out.gradient_max = g_max;
+  out.noise_sigma = params.noise_sigmas > 0.0 ? NoiseSigma(image) : 0.0;
   const int n = out.cols * out.rows;
   out.entropy.assign(n, 0.0);
   out.candidate.assign(n, false);
   const std::vector<double> omega = GaussianBinWeights(params);
   const float to_bin = static_cast<float>(params.bins / g_max);
   const int last = params.bins - 1;
-  const float noise = static_cast<float>(params.noise_gradient);
+  const float noise = static_cast<float>(params.noise_gradient + params.noise_sigmas * out.noise_sigma);
   // Integer counts in four interleaved copies: a double `+= 1` into the few
   // busy bins is a chain of dependent stores, 2.5× slower per frame.
   constexpr int kLanes = 4;

@@ -8,7 +8,12 @@
 //   g_max     = max(q99(g), gradient_floor)    the histogram's range, so that
 //                                              a scaled copy of a scene bins alike
 //   p_r(i)    = share of region r's pixels with g in bin i of N over [0, g_max]
-//               (g below the camera's noise gradient counts in bin 0)
+//               (g below noise_gradient + noise_sigmas·σ̂ counts in bin 0:
+//               sensor noise is not structure)
+//   σ̂        = median |I ∗ N| / (0.6745·‖N‖₂),  N = [1 −2 1; −2 4 −2; 1 −2 1],
+//               ‖N‖₂ = 6: the frame's noise σ (Immerkær's operator, which
+//               cancels structure up to second order, with a median instead
+//               of his mean so that edges and speckles do not raise it)
 //   ω(i)      = exp(−(c_i − μ)² / (2σ²)),  c_i = (i + ½)/N
 //   e_r       = −Σ_i ω(i)·p_r(i)·log p_r(i)
 //   candidate = e_r > mean_r(e) and e_r > min_entropy
@@ -34,7 +39,8 @@ struct EntropyMaskParams {
   double weight_sigma{0.3};    // σ of ω
   double min_entropy{0.05};    // absolute floor: a black or flat frame has no candidates
   double gradient_floor{20.0}; // smallest g_max, in the image's intensity units
-  double noise_gradient{0.0};  // gradients below this (sensor noise) count as no structure: bin 0
+  double noise_gradient{0.0};  // gradients below this + noise_sigmas·σ̂ count as no structure: bin 0
+  double noise_sigmas{2.0};    // the frame's own noise σ̂, so that the floor follows the gain
   int window_frames{5};        // n
   int min_candidate_frames{4}; // k
 
@@ -48,6 +54,7 @@ struct EntropyMaskParams {
     v("min_entropy", min_entropy, NonNegative());
     v("gradient_floor", gradient_floor, Positive());
     v("noise_gradient", noise_gradient, NonNegative());
+    v("noise_sigmas", noise_sigmas, NonNegative());
     v("window_frames", window_frames, InRange(1, 100));
     v("min_candidate_frames", min_candidate_frames, InRange(1, 100));
   }
@@ -57,8 +64,8 @@ struct EntropyMaskParams {
 /// image, the paper's baseline), and each camera's parameters.
 struct EntropyMaskConfig {
   bool enabled{true};
-  EntropyMaskParams visible{8, 8, 16, 0.35, 0.3, 0.05, 20.0, 30.0, 5, 4};  // 8-bit: noise of a dark, amplified image
-  EntropyMaskParams thermal{8, 8, 16, 0.35, 0.3, 0.05, 30.0, 0.0, 5, 4};  // 14-bit counts
+  EntropyMaskParams visible{8, 8, 16, 0.35, 0.3, 0.05, 20.0, 0.0, 2.0, 5, 4};  // 8-bit DN
+  EntropyMaskParams thermal{8, 8, 16, 0.35, 0.3, 0.05, 30.0, 0.0, 2.0, 5, 4};  // 14-bit counts
 
   template <class V>
   void Visit(V& v) {
@@ -75,6 +82,7 @@ struct RegionEntropy {
   std::vector<bool> candidate;
   double mean{0.0};
   double gradient_max{0.0};  // g_max of the histograms
+  double noise_sigma{0.0};   // σ̂ of the frame (0 unless noise_sigmas > 0)
 
   /// Pixel rectangle of region (c, r) in an image of the given size.
   cv::Rect Region(int c, int r, cv::Size image) const;
@@ -85,6 +93,9 @@ double WeightedEntropy(const std::vector<double>& p, const std::vector<double>& 
 
 /// The Gaussian weights ω(i) for `params.bins` bins.
 std::vector<double> GaussianBinWeights(const EntropyMaskParams& params);
+
+/// The noise σ̂ of a CV_8U or CV_16U image, in its own units (above).
+double NoiseSigma(const cv::Mat& image);
 
 /// The spatial entropy of every region of a CV_8U or CV_16U image.
 RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams& params);

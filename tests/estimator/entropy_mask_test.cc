@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <random>
@@ -34,6 +35,43 @@ TEST(EntropyMask, WeightedEntropyMatchesAHandComputedValue) {
   // A single bin has no entropy; a uniform p under uniform weights gives ln N.
   EXPECT_EQ(WeightedEntropy({0.0, 1.0, 0.0, 0.0}, w), 0.0);
   EXPECT_NEAR(WeightedEntropy({0.25, 0.25, 0.25, 0.25}, {1, 1, 1, 1}), std::log(4.0), 1e-12);
+}
+
+// σ̂ recovers the σ of white noise added to a flat frame and to a smooth
+// ramp (structure up to second order cancels), in 8 and 16 bits.
+TEST(EntropyMask, NoiseSigmaRecoversTheNoiseOfFlatAndSmoothFrames) {
+  for (const int type : {CV_8U, CV_16U}) {
+    const double scale = type == CV_8U ? 1.0 : 40.0, sigma = 4.0 * scale;
+    cv::Mat flat(480, 640, CV_32F, cv::Scalar(100.0 * scale)), ramp(480, 640, CV_32F);
+    for (int y = 0; y < ramp.rows; ++y)
+      for (int x = 0; x < ramp.cols; ++x) ramp.at<float>(y, x) = static_cast<float>(scale * (40.0 + 0.2 * x + 0.1 * y));
+    for (cv::Mat* m : {&flat, &ramp}) {
+      cv::Mat noise(m->size(), CV_32F);
+      cv::RNG(7).fill(noise, cv::RNG::NORMAL, 0.0, sigma);
+      cv::Mat img;
+      cv::Mat(*m + noise).convertTo(img, type);
+      EXPECT_NEAR(NoiseSigma(img), sigma, 0.05 * sigma) << "type " << type;
+    }
+  }
+  EXPECT_EQ(NoiseSigma(cv::Mat(100, 100, CV_8U, cv::Scalar(7))), 0.0);
+}
+
+// Sensor noise is not structure: a frame of pure noise (the dark half at
+// full gain) has no candidates at any noise level, while the same noise on
+// a texture leaves its regions candidates.
+TEST(EntropyMask, NoiseAloneIsNoCandidateAtAnyGain) {
+  for (const double sigma : {2.0, 20.0}) {
+    cv::Mat noise(240, 320, CV_16S);
+    cv::RNG(11).fill(noise, cv::RNG::NORMAL, 0.0, sigma);
+    cv::Mat dark, textured;
+    cv::add(cv::Mat(240, 320, CV_8U, cv::Scalar(60)), noise, dark, cv::noArray(), CV_8U);
+    cv::add(Texture(cv::Size(320, 240), 3), noise, textured, cv::noArray(), CV_8U);
+    const RegionEntropy e_dark = ComputeRegionEntropy(dark, EntropyMaskParams{});
+    const RegionEntropy e_textured = ComputeRegionEntropy(textured, EntropyMaskParams{});
+    EXPECT_EQ(std::count(e_dark.candidate.begin(), e_dark.candidate.end(), true), 0) << "σ " << sigma;
+    EXPECT_NEAR(e_dark.noise_sigma, sigma, 0.1 * sigma);
+    EXPECT_GT(std::count(e_textured.candidate.begin(), e_textured.candidate.end(), true), 16) << "σ " << sigma;
+  }
 }
 
 TEST(EntropyMask, TexturedRegionsAreCandidatesFlatOnesAreNot) {
