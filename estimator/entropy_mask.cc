@@ -34,21 +34,25 @@ std::vector<double> GaussianBinWeights(const EntropyMaskParams& params) {
 namespace {
 
 // |I ∗ N| at every fourth pixel of every second row, inside the border
-// (≈ 38 000 samples of a 640 × 480 frame: the median to about 1 %).
+// (≈ 38 000 samples of a 640 × 480 frame: the median to about 1 %),
+// counted in a histogram of the integer responses; responses above the
+// last bin (σ̂ above ≈ 1000 image units, far beyond any camera here) count
+// in it, so that σ̂ saturates there.
+constexpr int kResponseBins = 4096;
+
 template <class T>
-std::vector<float> NoiseResponses(const cv::Mat& image) {
-  std::vector<float> out;
-  out.reserve(static_cast<std::size_t>(image.total() / 8 + 1));
+std::int64_t NoiseResponseHistogram(const cv::Mat& image, std::vector<std::int32_t>* hist) {
+  std::int64_t n = 0;
   for (int y = 1; y < image.rows - 1; y += 2) {
     const T* a = image.ptr<T>(y - 1);
     const T* b = image.ptr<T>(y);
     const T* c = image.ptr<T>(y + 1);
-    for (int x = 1; x < image.cols - 1; x += 4) {
+    for (int x = 1; x < image.cols - 1; x += 4, ++n) {
       const int r = (a[x - 1] + a[x + 1] + c[x - 1] + c[x + 1]) - 2 * (a[x] + b[x - 1] + b[x + 1] + c[x]) + 4 * b[x];
-      out.push_back(static_cast<float>(std::abs(r)));
+      ++(*hist)[static_cast<std::size_t>(std::min(std::abs(r), kResponseBins - 1))];
     }
   }
-  return out;
+  return n;
 }
 
 }  // namespace
@@ -56,10 +60,17 @@ std::vector<float> NoiseResponses(const cv::Mat& image) {
 double NoiseSigma(const cv::Mat& image) {
   CV_Assert(image.type() == CV_8U || image.type() == CV_16U);
   if (image.rows < 3 || image.cols < 3) return 0.0;
-  std::vector<float> r = image.type() == CV_8U ? NoiseResponses<std::uint8_t>(image) : NoiseResponses<std::uint16_t>(image);
-  const auto mid = r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2);
-  std::nth_element(r.begin(), mid, r.end());
-  return *mid / (0.6745 * 6.0);
+  std::vector<std::int32_t> hist(kResponseBins, 0);
+  const std::int64_t n = image.type() == CV_8U ? NoiseResponseHistogram<std::uint8_t>(image, &hist)
+                                               : NoiseResponseHistogram<std::uint16_t>(image, &hist);
+  // The median: the (n/2)-th smallest response, 0-based.
+  std::int64_t below = 0;
+  int median = 0;
+  for (; median < kResponseBins - 1; ++median) {
+    below += hist[static_cast<std::size_t>(median)];
+    if (below > n / 2) break;
+  }
+  return median / (0.6745 * 6.0);
 }
 
 RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams& params) {
