@@ -272,11 +272,14 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
       rhos.push_back(l.rho);
     }
   }
-  // Corners only when enough slots are free (or the camera has none): the
-  // detector costs more than the mask, and landmarks come in batches.
-  if (free_slots.empty() || static_cast<int>(own.size()) >= params_.max_landmarks_per_camera ||
-      (static_cast<double>(free_slots.size()) < params_.detect_free_fraction * params_.max_landmarks &&
-                             !rhos.empty())) {
+  // Corners only when enough of the pool is free (or the camera has none):
+  // the detector costs more than the mask, and landmarks come in batches.
+  // The camera may fill at most its share (its cap less what it holds).
+  const bool pool_busy =
+      static_cast<double>(free_slots.size()) < params_.detect_free_fraction * params_.max_landmarks && !rhos.empty();
+  const int own_room = std::max(0, params_.max_landmarks_per_camera - static_cast<int>(own.size()));
+  if (static_cast<int>(free_slots.size()) > own_room) free_slots.resize(static_cast<std::size_t>(own_room));
+  if (free_slots.empty() || pool_busy) {
     cam.last_candidates.clear();
     return;
   }
@@ -289,10 +292,6 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
   }
   cam.last_candidates = DetectCorners(image, allowed, corners_, NameOf(camera));
   std::vector<CornerCandidate> ranked = BestAcrossCameras({cams_[0].last_candidates, cams_[1].last_candidates}, corners_);
-  // At most the camera's share of the pool (its cap less what it holds).
-  const std::size_t own_room =
-      static_cast<std::size_t>(std::max(0, params_.max_landmarks_per_camera - static_cast<int>(own.size())));
-  if (own_room < free_slots.size()) free_slots.resize(own_room);
   if (ranked.size() > free_slots.size()) ranked.resize(free_slots.size());
   double rho0 = params_.initial_inverse_depth;
   if (!rhos.empty()) {

@@ -114,7 +114,7 @@ RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams
   const std::vector<double> omega = GaussianBinWeights(params);
   const float to_bin = static_cast<float>(params.bins / g_max);
   const int last = params.bins - 1;
-  const float noise = static_cast<float>(params.noise_gradient + params.noise_sigmas * out.noise_sigma);
+  const float noise = static_cast<float>(params.noise_sigmas * out.noise_sigma);
   // Integer counts in four interleaved copies: a double `+= 1` into the few
   // busy bins is a chain of dependent stores, 2.5× slower per frame.
   constexpr int kLanes = 4;

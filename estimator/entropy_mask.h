@@ -8,7 +8,7 @@
 //   g_max     = max(q99(g), gradient_floor)    the histogram's range, so that
 //                                              a scaled copy of a scene bins alike
 //   p_r(i)    = share of region r's pixels with g in bin i of N over [0, g_max]
-//               (g below noise_gradient + noise_sigmas·σ̂ counts in bin 0:
+//               (g below noise_sigmas·σ̂ counts in bin 0:
 //               sensor noise is not structure)
 //   σ̂        = median |I ∗ N| / (0.6745·‖N‖₂),  N = [1 −2 1; −2 4 −2; 1 −2 1],
 //               ‖N‖₂ = 6: the frame's noise σ (Immerkær's operator, which
@@ -39,8 +39,7 @@ struct EntropyMaskParams {
   double weight_sigma{0.3};    // σ of ω
   double min_entropy{0.05};    // absolute floor: a black or flat frame has no candidates
   double gradient_floor{20.0}; // smallest g_max, in the image's intensity units
-  double noise_gradient{0.0};  // gradients below this + noise_sigmas·σ̂ count as no structure: bin 0
-  double noise_sigmas{2.0};    // the frame's own noise σ̂, so that the floor follows the gain
+  double noise_sigmas{2.0};    // gradients below this many σ̂ (the frame's own noise) count as no structure: bin 0
   int window_frames{5};        // n
   int min_candidate_frames{4}; // k
 
@@ -53,7 +52,6 @@ struct EntropyMaskParams {
     v("weight_sigma", weight_sigma, InRange(0.01, 10.0));
     v("min_entropy", min_entropy, NonNegative());
     v("gradient_floor", gradient_floor, Positive());
-    v("noise_gradient", noise_gradient, NonNegative());
     v("noise_sigmas", noise_sigmas, NonNegative());
     v("window_frames", window_frames, InRange(1, 100));
     v("min_candidate_frames", min_candidate_frames, InRange(1, 100));
@@ -64,8 +62,8 @@ struct EntropyMaskParams {
 /// image, the paper's baseline), and each camera's parameters.
 struct EntropyMaskConfig {
   bool enabled{true};
-  EntropyMaskParams visible{8, 8, 16, 0.35, 0.3, 0.05, 20.0, 0.0, 2.0, 5, 4};  // 8-bit DN
-  EntropyMaskParams thermal{8, 8, 16, 0.35, 0.3, 0.05, 30.0, 0.0, 2.0, 5, 4};  // 14-bit counts
+  EntropyMaskParams visible{8, 8, 16, 0.35, 0.3, 0.05, 20.0, 2.0, 5, 4};  // 8-bit DN
+  EntropyMaskParams thermal{8, 8, 16, 0.35, 0.3, 0.05, 30.0, 2.0, 5, 4};  // 14-bit counts
 
   template <class V>
   void Visit(V& v) {

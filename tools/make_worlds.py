@@ -86,7 +86,6 @@ def machine_shop():
     L, Wd, H = 25.0, 15.0, 6.0
     # Concrete albedo: a 2 m tile of 4 mm texels with stains and aggregate
     # from 1 cm to 20 cm, visible at the camera's pixel footprint.
-    (WORLDS / "assets").mkdir(parents=True, exist_ok=True)
     mpimg.imsave(WORLDS / "assets" / "shop_concrete_albedo.png",
                  tileable_rock(np.random.default_rng(20190304), 512, (0.68, 0.67, 0.64), (0.36, 0.36, 0.34),
                                finest=2.5, coarsest=48.0, slope=1.3))
@@ -154,7 +153,6 @@ def mine_drift():
     rng = np.random.default_rng(20190302)
     L, half_w, H = 80.0, 2.0, 4.0
     assets = WORLDS / "assets"
-    assets.mkdir(parents=True, exist_ok=True)
     for name, rows, cols in (("floor", 12, 200), ("wall_n", 12, 200), ("wall_s", 12, 200), ("roof", 12, 200)):
         h = fbm(rng, rows, cols, octaves=6, base=6)
         if name == "floor":
@@ -228,6 +226,7 @@ def mine_drift():
 
 
 def main():
+    (WORLDS / "assets").mkdir(parents=True, exist_ok=True)
     (WORLDS / "machine_shop.xml").write_text(machine_shop())
     (WORLDS / "mine_drift.xml").write_text(mine_drift())
     print("wrote", WORLDS / "machine_shop.xml", WORLDS / "mine_drift.xml")
