@@ -243,7 +243,8 @@ bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
     if (step_px < params_.iteration_tolerance_px) break;
   }
   const bool gated = lin.valid && r.dot(S.ldlt().solve(r)) <= params_.mahalanobis_gate &&
-                     lin.mean_abs_residual <= cam.params.max_mean_abs_residual;
+                     lin.mean_abs_residual <= std::max(cam.params.max_mean_abs_residual,
+                                                       cam.params.max_relative_residual * track.patch.contrast);
   if (!gated) {
     if (++track.failures >= params_.max_failures) RemoveLandmark(slot);
     return false;

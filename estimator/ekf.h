@@ -41,7 +41,10 @@ namespace murk::estimator {
 struct EkfCameraParams {
   double intensity_sigma{20.0};       // σ of one patch sample (ROVIO: 20 gray levels)
   double huber_k{30.0};               // Huber threshold on a sample's residual
-  double max_mean_abs_residual{30.0}; // patch rejection after the fit
+  double max_mean_abs_residual{30.0}; // patch rejection after the fit ...
+  double max_relative_residual{0.1};  // ... or this share of the patch's contrast, if larger: a
+                                      // patch across a 1000-count hot edge misses by more than a
+                                      // few counts of interpolation even when it fits
   double min_feature_distance_px{24.0};
   double max_inactive_s{0.5};         // no usable frame for this long: drop the camera's landmarks
   bool estimate_extrinsics{true};
@@ -51,6 +54,7 @@ struct EkfCameraParams {
     v("intensity_sigma", intensity_sigma, Positive());
     v("huber_k", huber_k, Positive());
     v("max_mean_abs_residual", max_mean_abs_residual, Positive());
+    v("max_relative_residual", max_relative_residual, NonNegative());
     v("min_feature_distance_px", min_feature_distance_px, NonNegative());
     v("max_inactive_s", max_inactive_s, Positive());
     v("estimate_extrinsics", estimate_extrinsics);
@@ -91,7 +95,7 @@ struct EkfParams {
   // survive their first updates — the filter is lost even if it is confident.
   int max_insertions_per_s{60};
   EkfCameraParams visible;
-  EkfCameraParams thermal{8.0, 12.0, 15.0, 24.0, 0.5, true};
+  EkfCameraParams thermal{8.0, 12.0, 15.0, 0.1, 24.0, 0.5, true};
 
   template <class V>
   void Visit(V& v) {

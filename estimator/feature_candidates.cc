@@ -5,26 +5,16 @@
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "models/thermal_agc.h"
+
 namespace murk::estimator {
 
 cv::Mat DetectionImage(const cv::Mat& image) {
   if (image.type() == CV_8U) return image;
   CV_Assert(image.type() == CV_16U);
-  std::vector<int> hist(65536, 0);
-  for (int y = 0; y < image.rows; ++y) {
-    const std::uint16_t* row = image.ptr<std::uint16_t>(y);
-    for (int x = 0; x < image.cols; ++x) ++hist[row[x]];
-  }
-  const auto n = static_cast<std::int64_t>(image.total());
-  auto quantile = [&](double q) {
-    std::int64_t acc = 0;
-    for (int i = 0; i < 65536; ++i)
-      if ((acc += hist[i]) >= static_cast<std::int64_t>(q * n)) return i;
-    return 65535;
-  };
-  const double lo = quantile(0.005), hi = std::max(lo + 1.0, static_cast<double>(quantile(0.995)));
-  cv::Mat out;
-  image.convertTo(out, CV_8U, 255.0 / (hi - lo), -lo * 255.0 / (hi - lo));
+  const cv::Mat counts = image.isContinuous() ? image : image.clone();
+  cv::Mat out(image.size(), CV_8U);
+  PlateauEqualise(counts.ptr<std::uint16_t>(), counts.total(), out.ptr<std::uint8_t>());
   return out;
 }
 

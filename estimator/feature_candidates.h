@@ -61,7 +61,8 @@ struct CornerCandidate {
   double score{0.0};   // multilevel Shi–Tomasi λ_min on the detection image
 };
 
-/// The 8-bit image FAST runs on (8-bit input unchanged).
+/// The 8-bit image FAST and the Shi–Tomasi score see: 8-bit input unchanged,
+/// raw 14/16-bit thermal counts through the AGC (models/thermal_agc.h).
 cv::Mat DetectionImage(const cv::Mat& image);
 
 /// The multilevel Shi–Tomasi score s(u) at level-0 pixel `uv` of an 8-bit

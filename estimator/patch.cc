@@ -57,6 +57,11 @@ bool ExtractPatch(const ImagePyramid& pyramid, const Eigen::Vector2d& uv, const 
         patch->gradients.emplace_back(0.5f * (at(r, c + 1) - at(r, c - 1)), 0.5f * (at(r + 1, c) - at(r - 1, c)));
       }
   }
+  float mean = 0.0f, deviation = 0.0f;
+  for (float v : patch->values) mean += v;
+  mean /= static_cast<float>(patch->values.size());
+  for (float v : patch->values) deviation += std::abs(v - mean);
+  patch->contrast = deviation / static_cast<float>(patch->values.size());
   return true;
 }
 

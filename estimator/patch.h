@@ -55,6 +55,7 @@ class ImagePyramid {
 struct MultilevelPatch {
   std::vector<float> values;             // level-major, row-major s×s per level
   std::vector<Eigen::Vector2f> gradients;
+  float contrast{0.0f};                  // mean |P_j − mean P|, intensity units
 };
 
 /// The patch around level-0 pixel `uv`; false if it does not fit on every level.

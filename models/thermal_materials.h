@@ -17,6 +17,11 @@ struct ThermalMaterial {
   double emissivity{0.9};
   double texture_amplitude_K{0.3};  // standard deviation of the temperature texture
   double texture_scale_m{0.5};      // its spatial scale
+  // Fine surface detail (stains, aggregate, wear: temperature and emissivity
+  // patches at centimetre scale), 4 octaves below detail_scale_m, each kept
+  // only where the pixel resolves it.
+  double detail_amplitude_K{0.0};   // standard deviation of the detail
+  double detail_scale_m{0.1};       // its coarsest lattice spacing
 
   template <class V>
   void Visit(V& v) {
@@ -25,6 +30,8 @@ struct ThermalMaterial {
     v("emissivity", emissivity, InRange(0.01, 1.0));
     v("texture_amplitude_K", texture_amplitude_K, NonNegative());
     v("texture_scale_m", texture_scale_m, Positive());
+    v("detail_amplitude_K", detail_amplitude_K, NonNegative());
+    v("detail_scale_m", detail_scale_m, Positive());
   }
 };
 

@@ -1,6 +1,6 @@
 #include "sim/image_view.h"
 
-#include "sim/thermal_camera.h"
+#include "models/thermal_agc.h"
 
 namespace murk::sim {
 
@@ -10,7 +10,11 @@ cv::Mat AsMat(const Image& image) {
 }
 
 cv::Mat ViewOf(const Image& image) {
-  if (image.format == Image::Format::kMono16) return ThermalCamera::AgcView(image);
+  if (image.format == Image::Format::kMono16) {
+    cv::Mat view(image.height, image.width, CV_8U);
+    PlateauEqualise(reinterpret_cast<const std::uint16_t*>(image.data.data()), view.total(), view.ptr<std::uint8_t>());
+    return view;
+  }
   return AsMat(image).clone();
 }
 

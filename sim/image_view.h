@@ -1,6 +1,6 @@
 // Images for people: the 8-bit view of a camera frame (the visible image as
-// it is, the thermal one through the camera's AGC).  Never for the estimator,
-// which works on raw counts.
+// it is, the thermal one through the AGC of models/thermal_agc.h, which is
+// also what the estimator's corner detector sees; its update uses raw counts).
 #pragma once
 
 #include <opencv2/core.hpp>

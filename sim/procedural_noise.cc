@@ -1,5 +1,6 @@
 #include "sim/procedural_noise.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace murk::sim {
@@ -28,11 +29,12 @@ double ValueNoise3::Octave(const Eigen::Vector3d& p) const {
   return lerp(lerp(x00, x10, v), lerp(x01, x11, v), w);
 }
 
-double ValueNoise3::operator()(const Eigen::Vector3d& p) const {
+double ValueNoise3::operator()(const Eigen::Vector3d& p, double octaves) const {
   double sum = 0.0, norm = 0.0, amp = 1.0;
   Eigen::Vector3d q = p;
   for (int o = 0; o < octaves_; ++o) {
-    sum += amp * Octave(q);
+    const double w = std::clamp(octaves - o, 0.0, 1.0);
+    if (w > 0.0) sum += w * amp * Octave(q);
     norm += amp;
     amp *= 0.5;
     q = 2.0 * q + Eigen::Vector3d(17.1, 5.3, 11.7);  // decorrelate octaves

@@ -14,7 +14,12 @@ class ValueNoise3 {
   explicit ValueNoise3(std::uint64_t seed, int octaves = 3) : seed_(seed), octaves_(octaves) {}
 
   /// Noise at p (lattice units), in [−1, 1], standard deviation ≈ 0.3.
-  double operator()(const Eigen::Vector3d& p) const;
+  double operator()(const Eigen::Vector3d& p) const { return (*this)(p, octaves_); }
+
+  /// Band-limited: octave o (lattice spacing 2^−o) weighted by
+  /// clamp(octaves − o, 0, 1), normalised as the full sum, so that octaves too
+  /// fine for a pixel fade out, as the optics' blur would, instead of aliasing.
+  double operator()(const Eigen::Vector3d& p, double octaves) const;
 
  private:
   double Lattice(std::int64_t x, std::int64_t y, std::int64_t z) const;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 
 #include "models/messages.h"
@@ -11,6 +12,7 @@ namespace murk::sim {
 namespace {
 
 constexpr double kMinC = -60.0, kMaxC = 401.0, kStepC = 0.25;
+constexpr int kDetailOctaves = 4;
 
 double PlanckBand(double T_kelvin) {
   constexpr double h = 6.62607015e-34, c = 2.99792458e8, k = 1.380649e-23;
@@ -51,6 +53,7 @@ ThermalCamera::ThermalCamera(const ThermalCameraParams& params, double air_tempe
       geometry_(params.intrinsics),
       noise_(seed),
       texture_(seed ^ 0x7E47E47EULL, 3),
+      detail_(seed ^ 0xDE7A11EDULL, kDetailOctaves),
       rng_(seed ^ 0xF1F1F1ULL),
       next_ffc_ns_(params.ffc_period_s > 0 ? ToNanoseconds(params.ffc_period_s) : INT64_MAX) {
   const int W = params.intrinsics.width, H = params.intrinsics.height;
@@ -76,6 +79,49 @@ double ThermalCamera::Counts(double radiance) const {
 void ThermalCamera::ForceFfc(std::int64_t t_ns) {
   ffc_end_ns_ = t_ns + ToNanoseconds(params_.ffc_duration_s);
   drift_reset_pending_ = true;
+}
+
+cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const Eigen::Isometry3d& T_W_C) const {
+  const int W = ids.cols, H = ids.rows, n_materials = static_cast<int>(geom_materials_.size());
+  auto has_detail = [&](int id) { return id >= 0 && id < n_materials && geom_materials_[id].detail_amplitude_K > 0.0; };
+  // World points of the pixels on detailed surfaces.
+  cv::Mat p_W(H, W, CV_32FC3, cv::Scalar::all(0.0f));
+  bool any = false;
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      if (!has_detail(ids.at<int>(v, u))) continue;
+      any = true;
+      const cv::Vec2f x_n = geometry_.normalized().at<cv::Vec2f>(v, u);
+      const Eigen::Vector3f p = (T_W_C * (depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0))).cast<float>();
+      p_W.at<cv::Vec3f>(v, u) = {p.x(), p.y(), p.z()};
+    }
+  cv::Mat detail = cv::Mat::zeros(H, W, CV_32F);
+  if (!any) return detail;
+  // Footprint along an image axis: the nearer neighbour on the same surface
+  // (the smaller step), so that a silhouette does not blur the detail beside it.
+  auto step = [&](int v, int u, int dv, int du) {
+    float best = std::numeric_limits<float>::infinity();
+    const int id = ids.at<int>(v, u);
+    for (int sgn : {-1, 1}) {
+      const int vv = v + sgn * dv, uu = u + sgn * du;
+      if (vv < 0 || vv >= H || uu < 0 || uu >= W || ids.at<int>(vv, uu) != id) continue;
+      best = std::min(best, static_cast<float>(cv::norm(p_W.at<cv::Vec3f>(vv, uu) - p_W.at<cv::Vec3f>(v, u))));
+    }
+    return best;
+  };
+  for (int v = 0; v < H; ++v)
+    for (int u = 0; u < W; ++u) {
+      const int id = ids.at<int>(v, u);
+      if (!has_detail(id)) continue;
+      const float s = std::max(step(v, u, 0, 1), step(v, u, 1, 0));
+      if (!std::isfinite(s) || s <= 0.0f) continue;
+      const double scale = geom_materials_[id].detail_scale_m;
+      const double octaves = std::log2(scale / s) - 1.0;
+      if (octaves <= 0.0) continue;
+      const cv::Vec3f p = p_W.at<cv::Vec3f>(v, u);
+      detail.at<float>(v, u) = static_cast<float>(detail_(Eigen::Vector3d(p[0], p[1], p[2]) / scale, octaves) / 0.3);
+    }
+  return detail;
 }
 
 CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render_depth_m,
@@ -128,6 +174,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
       coarse.at<float>(gy, gx) = static_cast<float>(texture_(c.T_W_C * p_C / scale) / 0.3);
     }
   const cv::Mat texture = UpsampleGrid(coarse, kStep, ids.size());
+  const cv::Mat detail = Detail(ids, frame.depth_m, c.T_W_C);
 
   // Radiance per pixel.
   const double L_bg = BandRadiance(p.background_temperature_c);
@@ -136,6 +183,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   for (int v = 0; v < H; ++v) {
     const int* id_row = ids.ptr<int>(v);
     const float* tex_row = texture.ptr<float>(v);
+    const float* detail_row = detail.ptr<float>(v);
     float* out = L.ptr<float>(v);
     for (int u = 0; u < W; ++u) {
       const int id = id_row[u];
@@ -144,7 +192,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
         continue;
       }
       const ThermalMaterial& m = geom_materials_[id];
-      const double T = m.temperature_c + m.texture_amplitude_K * tex_row[u];
+      const double T = m.temperature_c + m.texture_amplitude_K * tex_row[u] + m.detail_amplitude_K * detail_row[u];
       out[u] = static_cast<float>(m.emissivity * BandRadiance(T) + (1.0 - m.emissivity) * L_bg);
     }
   }
@@ -199,34 +247,6 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   last_label_ = frame.dust_label;
   last_depth_ = frame.depth_m;
   return frame;
-}
-
-cv::Mat ThermalCamera::AgcView(const Image& raw) {
-  // Plateau histogram equalisation, as thermal cores' AGC does: each count
-  // value's share of the output is capped, so that large uniform areas do
-  // not take the whole grey range and small hot objects do not squeeze it.
-  const cv::Mat counts(raw.height, raw.width, CV_16U, const_cast<std::uint8_t*>(raw.data.data()));
-  std::vector<double> hist(16384, 0.0);
-  for (int y = 0; y < counts.rows; ++y) {
-    const std::uint16_t* row = counts.ptr<std::uint16_t>(y);
-    for (int x = 0; x < counts.cols; ++x) hist[row[x] & 16383] += 1.0;
-  }
-  const double plateau = 0.004 * static_cast<double>(counts.total());
-  double total = 0.0;
-  for (auto& h : hist) total += (h = std::min(h, plateau));
-  std::vector<std::uint8_t> lut(16384);
-  double cdf = 0.0;
-  for (std::size_t i = 0; i < hist.size(); ++i) {
-    cdf += hist[i];
-    lut[i] = static_cast<std::uint8_t>(std::lround(255.0 * cdf / std::max(total, 1.0)));
-  }
-  cv::Mat view(counts.size(), CV_8U);
-  for (int y = 0; y < counts.rows; ++y) {
-    const std::uint16_t* src = counts.ptr<std::uint16_t>(y);
-    std::uint8_t* dst = view.ptr<std::uint8_t>(y);
-    for (int x = 0; x < counts.cols; ++x) dst[x] = lut[src[x] & 16383];
-  }
-  return view;
 }
 
 }  // namespace murk::sim

@@ -2,7 +2,12 @@
 // radiometric camera, from a geom-id render and depth.
 //
 // Per pixel, with the surface's material (models/thermal_materials.h):
-//   T      = T_material + A_texture·n(p_W / scale)           (°C)
+//   T      = T_material + A_texture·n(p_W / scale)
+//            + A_detail·n_d(p_W / detail_scale, o(s))           (°C)
+//            n_d: 4 octaves, band-limited to o(s) = log2(detail_scale / s) − 1
+//            octaves, s the pixel's footprint on the surface (m/px), so that
+//            an octave of lattice spacing L is whole while L ≥ 4·s and gone
+//            at L = 2·s: detail appears as the camera closes in, never aliases
 //   L      = ε·B(T) + (1 − ε)·B(T_background)               in-band radiance
 //   L'     = L·t + B(T_air)·(1 − t),  t = exp(−β_lwir·τ/β)   (fog; dust splats)
 //   counts = c_ref + (1 + g_ij)·(L' − B(T_ref))·k_c/B'(T_ref) + o_ij + o_col(j)
@@ -50,12 +55,10 @@ class ThermalCamera {
   /// True when Form() at t_ns repeats the last frame and needs no render.
   bool Frozen(std::int64_t t_ns) const { return InFfc(t_ns) && !last_.data.empty(); }
 
-  /// Raw counts → 8-bit view for people (plateau histogram equalisation);
-  /// never for the estimator.
-  static cv::Mat AgcView(const Image& raw);
-
  private:
   double Counts(double radiance) const;
+  /// n_d of the formula above per pixel (0 off detailed surfaces), unit σ.
+  cv::Mat Detail(const cv::Mat& ids, const cv::Mat& depth_m, const Eigen::Isometry3d& T_W_C) const;
 
   ThermalCameraParams params_;
   double air_temperature_c_;
@@ -63,6 +66,7 @@ class ThermalCamera {
   CameraGeometry geometry_;
   NoiseTable noise_;
   ValueNoise3 texture_;
+  ValueNoise3 detail_;
   std::mt19937_64 rng_;
   cv::Mat fpn_gain_, fpn_offset_;  // CV_32F, fixed for the run
   double drift_offset_{0.0};

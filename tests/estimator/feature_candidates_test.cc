@@ -54,6 +54,19 @@ TEST(Corners, FourteenBitImagesGiveTheSameCornersAsEightBit) {
   }
 }
 
+// A room whose texture spans 20 counts beside a radiator 1000 counts
+// hotter: the room must still give corners (a linear stretch over the frame's
+// range left it 5 grey levels, under FAST's threshold).
+TEST(Corners, AFaintThermalTextureBesideAHotObjectGivesCorners) {
+  cv::Mat counts;
+  Squares(CV_8U, 1.0).convertTo(counts, CV_16U, 20.0 / 200.0, 8000.0);
+  counts(cv::Rect(200, 60, 100, 120)).setTo(9000);
+  const auto corners = DetectCorners(counts, cv::Mat(), CornerParams{}, "thermal");
+  int in_room = 0;
+  for (const auto& c : corners) in_room += c.uv.x < 180.0f;
+  EXPECT_GE(in_room, 10) << corners.size() << " corners";
+}
+
 TEST(Corners, BestAcrossCamerasKeepsTheHighestScoresOfBoth) {
   CornerParams p;
   p.max_candidates = 3;

@@ -119,5 +119,45 @@ TEST(ThermalCamera, FfcBeforeTheFirstFrameFormsAFrame) {
   EXPECT_EQ(second.data, first.data);
 }
 
+cv::Mat Counts(const Image& img) {
+  cv::Mat m(img.height, img.width, CV_16U, const_cast<std::uint8_t*>(img.data.data()));
+  cv::Mat f;
+  m.convertTo(f, CV_64F);
+  return f;
+}
+
+// A wall of fine surface detail (lattice 10 cm) at distance d: the pixel's
+// footprint is d/f = d/60 m.  At 3 m (5 cm/px) no octave is resolved and the
+// wall is flat; at 0.5 m (8 mm/px) the detail shows, and it is fixed to the
+// wall: moving the camera by one footprint sideways moves the image by one
+// pixel.
+TEST(ThermalCamera, SurfaceDetailIsFixedToTheWallAndFadesWhereThePixelCannotResolveIt) {
+  ThermalCameraParams p = Small();
+  p.netd_K = 0;
+  ThermalMaterial m = Flat(p.reference_temperature_c);
+  m.detail_amplitude_K = 0.5;
+  m.detail_scale_m = 0.1;
+  auto form = [&](double depth_m, double shift_m) {
+    ThermalCamera cam(p, 18.0, {m}, 5);
+    UniformScene s(cam);
+    s.depth.setTo(depth_m);
+    ImagingConditions c;
+    c.T_W_C.translation() = Eigen::Vector3d(shift_m, 0.0, 0.0);
+    return Counts(cam.Form(s.ids, s.depth, c, 0).image);
+  };
+  cv::Scalar mean, sd;
+  cv::meanStdDev(form(3.0, 0.0), mean, sd);
+  EXPECT_LT(sd[0], 0.5) << "unresolved detail must not alias";
+  const cv::Mat near = form(0.5, 0.0);
+  cv::meanStdDev(near, mean, sd);
+  EXPECT_GT(sd[0], 0.1 * m.detail_amplitude_K * p.counts_per_K);
+  const double std_near = sd[0];
+  const cv::Mat moved = form(0.5, 0.5 / 60.0);
+  const cv::Rect inner(2, 2, near.cols - 5, near.rows - 4);
+  double max_diff;
+  cv::minMaxLoc(cv::abs(moved(inner) - near(inner + cv::Point(1, 0))), nullptr, &max_diff);
+  EXPECT_LT(max_diff, 0.1 * std_near) << "std " << std_near;
+}
+
 }  // namespace
 }  // namespace murk::sim
