@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <vector>
+#include <opencv2/core/hal/hal.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace murk::estimator {
@@ -73,26 +74,73 @@ double NoiseSigma(const cv::Mat& image) {
   return median / (0.6745 * 6.0);
 }
 
+namespace {
+
+// g of the image rows 1 .. rows − 2 of `padded` (the image with a one-pixel
+// border), row by row so that gx and gy stay in cache; returns max g.
+template <class T>
+float GradientRows(const cv::Mat& padded, cv::Mat* g) {
+  const int cols = g->cols;
+  std::vector<float> gx(cols), gy(cols), column_max(cols, 0.0f);
+  for (int y = 0; y < g->rows; ++y) {
+    const T* a = padded.ptr<T>(y);  // image rows y − 1, y, y + 1; image column x at x + 1
+    const T* b = padded.ptr<T>(y + 1);
+    const T* c = padded.ptr<T>(y + 2);
+    float* dx = gx.data();
+    float* dy = gy.data();
+    for (int x = 0; x < cols; ++x) {
+      dx[x] = (3 * (a[x + 2] - a[x] + c[x + 2] - c[x]) + 10 * (b[x + 2] - b[x])) * (1.0f / 32);
+      dy[x] = (3 * (c[x] - a[x] + c[x + 2] - a[x + 2]) + 10 * (c[x + 1] - a[x + 1])) * (1.0f / 32);
+    }
+    float* row = g->ptr<float>(y);
+    cv::hal::magnitude32f(dx, dy, row, cols);
+    cv::hal::max32f(row, 0, column_max.data(), 0, column_max.data(), 0, cols, 1, nullptr);
+  }
+  float top = 0.0f;
+  for (float m : column_max) top = std::max(top, m);
+  return top;
+}
+
+}  // namespace
+
+cv::Mat GradientMagnitude(const cv::Mat& image, double* g_top) {
+  CV_Assert(image.type() == CV_8U || image.type() == CV_16U);
+  // The Scharr sums in integers are cv::Scharr's float values exactly: each
+  // of its partial sums is a multiple of 1/32 well inside float's 24 bits.
+  cv::Mat padded, g(image.size(), CV_32F);
+  cv::copyMakeBorder(image, padded, 1, 1, 1, 1, cv::BORDER_REFLECT_101);
+  const float top = image.type() == CV_8U ? GradientRows<std::uint8_t>(padded, &g)
+                                          : GradientRows<std::uint16_t>(padded, &g);
+  if (g_top != nullptr) *g_top = top;
+  return g;
+}
+
 RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams& params) {
   CV_Assert(image.type() == CV_8U || image.type() == CV_16U);
-  // Gradient magnitude in the image's own units (float: no rescaling).
-  cv::Mat gx, gy, g;
-  cv::Scharr(image, gx, CV_32F, 1, 0, 1.0 / 32.0);  // normalised: a unit step gives ≈ 1
-  cv::Scharr(image, gy, CV_32F, 0, 1, 1.0 / 32.0);
-  cv::magnitude(gx, gy, g);
+  double g_top = 0.0;
+  const cv::Mat g = GradientMagnitude(image, &g_top);
+  const int cols = g.cols;
+  // Histograms count in kLanes interleaved copies (pixel x in copy x mod
+  // kLanes): a `+= 1` into the few busy bins is otherwise a chain of
+  // dependent stores.  Where the pixels of a row count is computed first,
+  // in a loop of its own, so that it vectorises.
+  constexpr int kLanes = 4;
+  std::vector<int> index(cols);
 
   // Histogram range: the 99th percentile of g (from a coarse histogram), floored.
-  double g_top;
-  cv::minMaxLoc(g, nullptr, &g_top);
   double g_max = params.gradient_floor;
   if (g_top > 0.0) {
     constexpr int kCoarse = 1024;
-    std::vector<int> coarse(kCoarse + 1, 0);
+    std::vector<int> coarse(kLanes * (kCoarse + 1), 0);
     const float scale = static_cast<float>(kCoarse / g_top);
     for (int y = 0; y < g.rows; ++y) {
       const float* row = g.ptr<float>(y);
-      for (int x = 0; x < g.cols; ++x) ++coarse[static_cast<int>(row[x] * scale)];
+      int* at = index.data();
+      for (int x = 0; x < cols; ++x) at[x] = (x & (kLanes - 1)) * (kCoarse + 1) + static_cast<int>(row[x] * scale);
+      for (int x = 0; x < cols; ++x) ++coarse[at[x]];
     }
+    for (int lane = 1; lane < kLanes; ++lane)
+      for (int i = 0; i <= kCoarse; ++i) coarse[i] += coarse[lane * (kCoarse + 1) + i];
     const std::int64_t target = static_cast<std::int64_t>(0.99 * static_cast<double>(g.total()));
     std::int64_t acc = 0;
     int i = 0;
@@ -111,34 +159,41 @@ RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams
   const int n = out.cols * out.rows;
   out.entropy.assign(n, 0.0);
   out.candidate.assign(n, false);
-  const std::vector<double> omega = GaussianBinWeights(params);
-  const float to_bin = static_cast<float>(params.bins / g_max);
-  const int last = params.bins - 1;
+  const int bins = params.bins, last = bins - 1;
+  const float to_bin = static_cast<float>(bins / g_max);
   const float noise = static_cast<float>(params.noise_sigmas * out.noise_sigma);
-  // Integer counts in four interleaved copies: a double `+= 1` into the few
-  // busy bins is a chain of dependent stores, 2.5× slower per frame.
-  constexpr int kLanes = 4;
-  std::vector<int> counts(static_cast<std::size_t>(kLanes * params.bins));
-  std::vector<double> hist(params.bins);
-  for (int r = 0; r < out.rows; ++r)
-    for (int c = 0; c < out.cols; ++c) {
-      const cv::Rect rect = out.Region(c, r, image.size());
-      std::fill(counts.begin(), counts.end(), 0);
-      for (int y = rect.y; y < rect.y + rect.height; ++y) {
-        const float* row = g.ptr<float>(y);
-        for (int x = rect.x; x < rect.x + rect.width; ++x) {
-          const int bin = row[x] < noise ? 0 : std::min(last, static_cast<int>(row[x] * to_bin));
-          ++counts[static_cast<std::size_t>((x & (kLanes - 1)) * params.bins + bin)];
-        }
+  // Region (c, r) counts at counts[((r·cols + c)·kLanes + lane)·bins + bin];
+  // within a region row, pixel column x at column_offset[x] + its bin.
+  std::vector<int> counts(static_cast<std::size_t>(n * kLanes * bins), 0), column_offset(cols);
+  for (int c = 0; c < out.cols; ++c) {
+    const cv::Rect rect = out.Region(c, 0, image.size());
+    for (int x = rect.x; x < rect.x + rect.width; ++x) column_offset[x] = (c * kLanes + (x & (kLanes - 1))) * bins;
+  }
+  for (int r = 0; r < out.rows; ++r) {
+    const cv::Rect band = out.Region(0, r, image.size());
+    int* band_counts = counts.data() + r * out.cols * kLanes * bins;
+    for (int y = band.y; y < band.y + band.height; ++y) {
+      const float* row = g.ptr<float>(y);
+      const int* offset = column_offset.data();
+      int* at = index.data();
+      for (int x = 0; x < cols; ++x) {
+        const float structure = row[x] < noise ? 0.0f : row[x];  // below the noise floor: bin 0
+        at[x] = offset[x] + std::min(last, static_cast<int>(structure * to_bin));
       }
-      const double count = static_cast<double>(rect.area());
-      for (int i = 0; i < params.bins; ++i) {
-        int total = 0;
-        for (int lane = 0; lane < kLanes; ++lane) total += counts[static_cast<std::size_t>(lane * params.bins + i)];
-        hist[static_cast<std::size_t>(i)] = total / count;
-      }
-      out.entropy[r * out.cols + c] = WeightedEntropy(hist, omega);
+      for (int x = 0; x < cols; ++x) ++band_counts[at[x]];
     }
+  }
+  const std::vector<double> omega = GaussianBinWeights(params);
+  std::vector<double> hist(bins);
+  for (int i = 0; i < n; ++i) {
+    const cv::Rect rect = out.Region(i % out.cols, i / out.cols, image.size());
+    for (int k = 0; k < bins; ++k) {
+      int total = 0;
+      for (int lane = 0; lane < kLanes; ++lane) total += counts[static_cast<std::size_t>((i * kLanes + lane) * bins + k)];
+      hist[static_cast<std::size_t>(k)] = total / static_cast<double>(rect.area());
+    }
+    out.entropy[i] = WeightedEntropy(hist, omega);
+  }
   double sum = 0.0;
   for (double e : out.entropy) sum += e;
   out.mean = sum / n;

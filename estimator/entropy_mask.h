@@ -92,6 +92,12 @@ double WeightedEntropy(const std::vector<double>& p, const std::vector<double>& 
 /// The Gaussian weights ω(i) for `params.bins` bins.
 std::vector<double> GaussianBinWeights(const EntropyMaskParams& params);
 
+/// g = ‖∇I‖ of a CV_8U or CV_16U image (Scharr, normalised: a unit step
+/// gives ≈ 1), CV_32F in the image's own units: bit for bit cv::Scharr
+/// (reflect-101 border, scale 1/32) of x and of y, then cv::magnitude.
+/// `g_top`, if not null, receives max g.
+cv::Mat GradientMagnitude(const cv::Mat& image, double* g_top = nullptr);
+
 /// The noise σ̂ of a CV_8U or CV_16U image, in its own units (above).
 double NoiseSigma(const cv::Mat& image);
 

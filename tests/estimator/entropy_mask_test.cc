@@ -37,6 +37,32 @@ TEST(EntropyMask, WeightedEntropyMatchesAHandComputedValue) {
   EXPECT_NEAR(WeightedEntropy({0.25, 0.25, 0.25, 0.25}, {1, 1, 1, 1}), std::log(4.0), 1e-12);
 }
 
+// The integer Scharr sums give cv::Scharr + cv::magnitude bit for bit, on
+// full-range random 8- and 16-bit images of odd and degenerate sizes and on
+// a view into a larger image; and max g.
+TEST(EntropyMask, GradientMagnitudeEqualsOpenCvScharrAndMagnitude) {
+  cv::RNG rng(13);
+  for (const int type : {CV_8U, CV_16U})
+    for (const cv::Size size : {cv::Size(640, 512), cv::Size(33, 17), cv::Size(1, 9), cv::Size(9, 1), cv::Size(1, 1)}) {
+      cv::Mat whole(size.height + 4, size.width + 6, type);
+      rng.fill(whole, cv::RNG::UNIFORM, 0, type == CV_8U ? 256 : 65536);
+      const cv::Mat view = whole(cv::Rect({3, 2}, size));
+      for (const cv::Mat& image : {view.clone(), view}) {
+        cv::Mat gx, gy, expected;
+        cv::Scharr(image, gx, CV_32F, 1, 0, 1.0 / 32.0);
+        cv::Scharr(image, gy, CV_32F, 0, 1, 1.0 / 32.0);
+        cv::magnitude(gx, gy, expected);
+        double expected_top = 0.0, g_top = -1.0;
+        cv::minMaxLoc(expected, nullptr, &expected_top);
+        const cv::Mat g = GradientMagnitude(image, &g_top);
+        ASSERT_EQ(g.type(), CV_32F);
+        ASSERT_EQ(g.size(), size);
+        EXPECT_EQ(cv::norm(g, expected, cv::NORM_INF), 0.0) << "type " << type << " size " << size;
+        EXPECT_EQ(g_top, expected_top) << "type " << type << " size " << size;
+      }
+    }
+}
+
 // σ̂ recovers the σ of white noise added to a flat frame and to a smooth
 // ramp (structure up to second order cancels), in 8 and 16 bits.
 TEST(EntropyMask, NoiseSigmaRecoversTheNoiseOfFlatAndSmoothFrames) {
