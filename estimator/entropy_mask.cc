@@ -74,12 +74,20 @@ double NoiseSigma(const cv::Mat& image) {
   return median / (0.6745 * 6.0);
 }
 
+// Built for AVX2 as well as the x86-64 baseline, picked at load time: the
+// row loops vectorise twice as wide, with the same results (no FMA).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MURK_ALSO_AVX2 __attribute__((target_clones("avx2", "default")))
+#else
+#define MURK_ALSO_AVX2
+#endif
+
 namespace {
 
 // g of the image rows 1 .. rows − 2 of `padded` (the image with a one-pixel
 // border), row by row so that gx and gy stay in cache; returns max g.
 template <class T>
-float GradientRows(const cv::Mat& padded, cv::Mat* g) {
+MURK_ALSO_AVX2 float GradientRows(const cv::Mat& padded, cv::Mat* g) {
   const int cols = g->cols;
   std::vector<float> gx(cols), gy(cols), column_max(cols, 0.0f);
   for (int y = 0; y < g->rows; ++y) {
@@ -115,7 +123,7 @@ cv::Mat GradientMagnitude(const cv::Mat& image, double* g_top) {
   return g;
 }
 
-RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams& params) {
+MURK_ALSO_AVX2 RegionEntropy ComputeRegionEntropy(const cv::Mat& image, const EntropyMaskParams& params) {
   CV_Assert(image.type() == CV_8U || image.type() == CV_16U);
   double g_top = 0.0;
   const cv::Mat g = GradientMagnitude(image, &g_top);
