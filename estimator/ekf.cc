@@ -114,6 +114,7 @@ void Ekf::Initialize(std::int64_t t_ns) {
   ResetCovariance();
   t_ns_ = t_ns;
   initialized_ = true;
+  last_established_ns_ = t_ns;
   for (auto& cam : cams_) cam.last_active_ns = t_ns;
   char text[160];
   std::snprintf(text, sizeof text, "initialised from %zu static IMU samples: roll %.4f pitch %.4f rad, gyro bias %.2e %.2e %.2e rad/s",
@@ -243,6 +244,7 @@ bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
     if (step_px < params_.iteration_tolerance_px) break;
   }
   const bool gated = lin.valid && r.dot(S.ldlt().solve(r)) <= params_.mahalanobis_gate &&
+                     lin.gain >= 1.0 / cam.params.max_gain_change && lin.gain <= cam.params.max_gain_change &&
                      lin.mean_abs_residual <= std::max(cam.params.max_mean_abs_residual,
                                                        cam.params.max_relative_residual * track.patch.contrast);
   if (!gated) {
@@ -254,6 +256,7 @@ bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
   P_.noalias() -= K * S * K.transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
   track.failures = 0;
+  ++track.updates;
   const LandmarkState& updated = x_.landmarks[static_cast<std::size_t>(slot)];
   if (!(updated.rho >= params_.min_inverse_depth && updated.rho <= params_.max_inverse_depth)) RemoveLandmark(slot);
   return true;
@@ -325,7 +328,7 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
     P_(k, k) = P_(k + 1, k + 1) = sb * sb;
     P_(k + 2, k + 2) = params_.initial_inverse_depth_sigma * params_.initial_inverse_depth_sigma;
     taken.push_back(c.uv);
-    recent_insertions_ns_.push_back(t_ns_);
+    ++inserted_since_established_;
     ++report.inserted[static_cast<std::size_t>(camera)];
     ++inserted_total_[static_cast<std::size_t>(camera)];
     ++next_free;
@@ -343,12 +346,21 @@ void Ekf::CheckHealth(std::int64_t t_ns) {
     why = "speed " + std::to_string(x_.v_W.norm()) + " m/s";
   else if (pos_sigma > params_.max_position_sigma_m)
     why = "position sigma " + std::to_string(pos_sigma) + " m";
-  while (!recent_insertions_ns_.empty() && recent_insertions_ns_.front() <= t_ns - 1'000'000'000)
-    recent_insertions_ns_.pop_front();
-  if (why.empty() && static_cast<int>(recent_insertions_ns_.size()) > params_.max_insertions_per_s)
-    why = std::to_string(recent_insertions_ns_.size()) + " landmarks inserted in 1 s";
+  int established = 0;
+  for (int i = 0; i < params_.max_landmarks; ++i)
+    established += x_.landmarks[static_cast<std::size_t>(i)].active &&
+                   tracks_[static_cast<std::size_t>(i)].updates >= params_.established_updates;
+  if (established >= params_.min_established_landmarks ||
+      inserted_since_established_ < params_.min_established_landmarks) {
+    last_established_ns_ = t_ns;
+    if (established >= params_.min_established_landmarks) inserted_since_established_ = 0;
+  }
+  if (why.empty() && ToSeconds(t_ns - last_established_ns_) > params_.max_unestablished_s)
+    why = "fewer than " + std::to_string(params_.min_established_landmarks) + " established landmarks for " +
+          std::to_string(ToSeconds(t_ns - last_established_ns_)) + " s";
   if (why.empty()) return;
-  recent_insertions_ns_.clear();
+  last_established_ns_ = t_ns;
+  inserted_since_established_ = 0;
   diverged_ = true;
   ++resets_;
   Log(t_ns, "divergence (" + why + "): reset, pose kept, landmarks dropped");

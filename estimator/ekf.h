@@ -45,6 +45,8 @@ struct EkfCameraParams {
   double max_relative_residual{0.1};  // ... or this share of the patch's contrast, if larger: a
                                       // patch across a 1000-count hot edge misses by more than a
                                       // few counts of interpolation even when it fits
+  double max_gain_change{2.0};        // the fitted gain α must lie in [1/this, this]: α → 0
+                                      // "fits" any content as a flat patch
   double min_feature_distance_px{24.0};
   double max_inactive_s{0.5};         // no usable frame for this long: drop the camera's landmarks
   bool estimate_extrinsics{true};
@@ -55,6 +57,7 @@ struct EkfCameraParams {
     v("huber_k", huber_k, Positive());
     v("max_mean_abs_residual", max_mean_abs_residual, Positive());
     v("max_relative_residual", max_relative_residual, NonNegative());
+    v("max_gain_change", max_gain_change, InRange(1.0, 1000.0));
     v("min_feature_distance_px", min_feature_distance_px, NonNegative());
     v("max_inactive_s", max_inactive_s, Positive());
     v("estimate_extrinsics", estimate_extrinsics);
@@ -90,12 +93,19 @@ struct EkfParams {
   double inverse_depth_walk{1e-3};            // (1/m)/√s
   double max_speed_m_s{20.0};                 // divergence
   double max_position_sigma_m{20.0};          // divergence
-  // Divergence by churn (Bloesch's "many new initialisations"): more
-  // insertions than this within the last second mean landmarks no longer
-  // survive their first updates — the filter is lost even if it is confident.
-  int max_insertions_per_s{60};
+  // Divergence by lost tracks (Bloesch's "many new initialisations"): a
+  // landmark with established_updates good updates is established; fewer
+  // than min_established_landmarks of them for max_unestablished_s, while at
+  // least that many were inserted, mean new landmarks no longer survive — the
+  // filter is lost even if it is confident.  A camera with nothing to see (a
+  // dark visible frame) inserts nothing and is not lost.  (Counting
+  // insertions instead read the normal turnover of fast forward flight, and
+  // the refill after a reset, as divergence.)
+  int established_updates{10};
+  int min_established_landmarks{2};
+  double max_unestablished_s{1.0};
   EkfCameraParams visible;
-  EkfCameraParams thermal{8.0, 12.0, 15.0, 0.1, 24.0, 0.5, true};
+  EkfCameraParams thermal{8.0, 12.0, 15.0, 0.1, 2.0, 24.0, 0.5, true};
 
   template <class V>
   void Visit(V& v) {
@@ -127,7 +137,9 @@ struct EkfParams {
     v("inverse_depth_walk", inverse_depth_walk, NonNegative());
     v("max_speed_m_s", max_speed_m_s, Positive());
     v("max_position_sigma_m", max_position_sigma_m, Positive());
-    v("max_insertions_per_s", max_insertions_per_s, InRange(1, 100000));
+    v("established_updates", established_updates, InRange(1, 10000));
+    v("min_established_landmarks", min_established_landmarks, InRange(0, 200));
+    v("max_unestablished_s", max_unestablished_s, Positive());
     v("visible", visible);
     v("thermal", thermal);
   }
@@ -194,6 +206,7 @@ class Ekf {
   struct Track {
     MultilevelPatch patch;
     int failures{0};
+    int updates{0};  // good updates since insertion
   };
   struct CameraRuntime {
     bool enabled{false};
@@ -241,7 +254,8 @@ class Ekf {
   std::vector<FrameReport> reports_;
   std::vector<FilterEvent> events_;
   std::array<int, kCameras> inserted_total_{};
-  std::deque<std::int64_t> recent_insertions_ns_;  // the last second's
+  std::int64_t last_established_ns_{0};  // the last frame with enough established landmarks
+  int inserted_since_established_{0};     // landmarks inserted since that frame
   int resets_{0};
   bool diverged_{false};
 };

@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
@@ -243,6 +245,64 @@ TEST(EkfFaults, VisibleDropoutAndThermalFfcAreSurvived) {
   EXPECT_GT(visible_tracked_after, 5) << "the visible camera was not taken back";
   EXPECT_FALSE(ekf.diverged());
   EXPECT_LT((ekf.Estimate().p_W - TrueAt(12.0).p).norm(), 0.1);
+}
+
+}  // namespace
+}  // namespace murk::estimator
+
+namespace murk::estimator {
+namespace {
+
+// Lost tracks: frames whose content is new every frame give corners that
+// are inserted and never survive, which the filter must call divergence,
+// reset and log; frames with nothing to see (flat, noise only) insert
+// nothing and are not a divergence.
+std::vector<std::string> EventsOn(const std::function<void(cv::Mat&, cv::RNG&)>& fill) {
+  CameraRig rig;
+  const CameraIntrinsics k{320, 240, 250.0, 250.0, 159.5, 119.5, 0.0, 0.0, 0.0, 0.0};
+  rig.visible.intrinsics = rig.thermal.intrinsics = k;
+  rig.thermal.enabled = false;
+  ImuNoiseParams imu;
+  EntropyMaskConfig mask;
+  mask.enabled = false;
+  const Pose start = TrueAt(0.0);
+  Ekf ekf(EkfParams{}, rig, imu, mask, CornerParams{}, start.p, 0.0);
+  std::mt19937_64 rng(4);
+  cv::RNG pixels(9);
+  std::vector<std::string> events;
+  int frame = 0;
+  for (int i = 0; i <= 5 * 200; ++i) {
+    const double t = i / 200.0;
+    while (frame / 20.0 <= t + 1e-12) {
+      Image im;
+      im.t_ns = ToNanoseconds(frame++ / 20.0);
+      im.camera = "visible";
+      im.width = k.width;
+      im.height = k.height;
+      im.data.resize(static_cast<std::size_t>(k.width * k.height));
+      cv::Mat m(k.height, k.width, CV_8U, im.data.data());
+      fill(m, pixels);
+      ekf.AddImage(im);
+    }
+    ekf.AddImu(ImuAt(t, rng, imu));
+    ekf.TakeReports();
+    for (const auto& e : ekf.TakeEvents()) events.push_back(e.text);
+  }
+  return events;
+}
+
+int Count(const std::vector<std::string>& events, const std::string& text) {
+  return static_cast<int>(std::count_if(events.begin(), events.end(),
+                                        [&](const std::string& e) { return e.find(text) != std::string::npos; }));
+}
+
+TEST(EkfDivergence, LandmarksThatNeverSurviveAreDivergenceNothingToSeeIsNot) {
+  const auto lost = EventsOn([](cv::Mat& m, cv::RNG& r) { r.fill(m, cv::RNG::UNIFORM, 0, 256); });
+  EXPECT_GE(Count(lost, "established landmarks"), 2) << "a new random frame every 50 ms for 4 s";
+  const auto dark = EventsOn([](cv::Mat& m, cv::RNG& r) {
+    r.fill(m, cv::RNG::NORMAL, 12, 1.5);  // a dark, flat frame: noise only
+  });
+  EXPECT_EQ(Count(dark, "divergence"), 0);
 }
 
 }  // namespace
