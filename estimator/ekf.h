@@ -105,7 +105,7 @@ struct EkfParams {
   int min_established_landmarks{2};
   double max_unestablished_s{1.0};
   EkfCameraParams visible;
-  EkfCameraParams thermal{8.0, 12.0, 15.0, 0.1, 2.0, 24.0, 0.5, true};
+  EkfCameraParams thermal{16.0, 12.0, 15.0, 0.1, 2.0, 24.0, 0.5, true};
 
   template <class V>
   void Visit(V& v) {
