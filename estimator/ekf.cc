@@ -350,11 +350,10 @@ void Ekf::CheckHealth(std::int64_t t_ns) {
   for (int i = 0; i < params_.max_landmarks; ++i)
     established += x_.landmarks[static_cast<std::size_t>(i)].active &&
                    tracks_[static_cast<std::size_t>(i)].updates >= params_.established_updates;
-  if (established >= params_.min_established_landmarks ||
-      inserted_since_established_ < params_.min_established_landmarks) {
-    last_established_ns_ = t_ns;
-    if (established >= params_.min_established_landmarks) inserted_since_established_ = 0;
-  }
+  // Enough established landmarks, or too few inserted to tell: not lost.
+  const bool enough = established >= params_.min_established_landmarks;
+  if (enough) inserted_since_established_ = 0;
+  if (enough || inserted_since_established_ < params_.min_established_landmarks) last_established_ns_ = t_ns;
   if (why.empty() && ToSeconds(t_ns - last_established_ns_) > params_.max_unestablished_s)
     why = "fewer than " + std::to_string(params_.min_established_landmarks) + " established landmarks for " +
           std::to_string(ToSeconds(t_ns - last_established_ns_)) + " s";

@@ -3,8 +3,8 @@
 // best across both cameras.  This is the input of the EKF's feature
 // insertion.
 //
-// FAST needs 8 bits: a 14-bit thermal image is stretched between its 0.5 %
-// and 99.5 % quantiles for detection only (as ROVTIO does); the score is
+// FAST needs 8 bits: a 14-bit thermal image goes through the AGC's plateau
+// equalisation (models/thermal_agc.h) for detection only; the score is
 // taken on that same 8-bit image, so that scores of both spectra compare.
 //
 // As in ROVIO, corners are detected and scored on the pyramid levels the

@@ -26,10 +26,15 @@ struct UniformScene {
 
 ThermalMaterial Flat(double t_c) { return {"m", t_c, 0.95, 0.0, 1.0}; }
 
-double MeanCounts(const Image& img) {
-  const cv::Mat m(img.height, img.width, CV_16U, const_cast<std::uint8_t*>(img.data.data()));
-  return cv::mean(m)[0];
+// The raw counts as doubles.
+cv::Mat Counts(const Image& img) {
+  cv::Mat f;
+  cv::Mat(img.height, img.width, CV_16U, const_cast<std::uint8_t*>(img.data.data())).convertTo(f, CV_64F);
+  return f;
 }
+
+double MeanCounts(const Image& img) { return cv::mean(Counts(img))[0]; }
+
 
 TEST(ThermalCamera, BandRadianceMatchesThePlanckBandFraction) {
   // 8–14 µm holds 37.6 % of a 300 K blackbody: L = 0.376·σT⁴/π.
@@ -59,9 +64,7 @@ TEST(ThermalCamera, TemporalNoiseMatchesNetd) {
   const int frames = 200;
   cv::Mat sum = cv::Mat::zeros(p.intrinsics.height, p.intrinsics.width, CV_64F), sum_sq = sum.clone();
   for (int k = 0; k < frames; ++k) {
-    const Image img = cam.Form(s.ids, s.depth, {}, k * 33'333'333LL).image;
-    cv::Mat f;
-    cv::Mat(img.height, img.width, CV_16U, const_cast<std::uint8_t*>(img.data.data())).convertTo(f, CV_64F);
+    const cv::Mat f = Counts(cam.Form(s.ids, s.depth, {}, k * 33'333'333LL).image);
     sum += f;
     sum_sq += f.mul(f);
   }
@@ -119,12 +122,6 @@ TEST(ThermalCamera, FfcBeforeTheFirstFrameFormsAFrame) {
   EXPECT_EQ(second.data, first.data);
 }
 
-cv::Mat Counts(const Image& img) {
-  cv::Mat m(img.height, img.width, CV_16U, const_cast<std::uint8_t*>(img.data.data()));
-  cv::Mat f;
-  m.convertTo(f, CV_64F);
-  return f;
-}
 
 // A wall of fine surface detail (lattice 10 cm) at distance d: the pixel's
 // footprint is d/f = d/60 m.  At 3 m (5 cm/px) no octave is resolved and the
