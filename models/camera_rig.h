@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "models/camera_model.h"
 #include "models/params.h"
@@ -40,6 +41,30 @@ void VisitCameraBasics(V& v, bool& enabled, double& rate_hz, CameraIntrinsics& i
   v("mount", mount);
 }
 
+/// The lens, for defocus (thin lens).  A point at depth z is spread over a
+/// blur disc of diameter, in pixels,
+///   b(z) = f_px · D · |1/z − 1/s|,   D = focal_length / N,
+/// with f_px the focal length in pixels, N the f-number and s the focus
+/// distance.  The render is a pinhole image: only the dust uses this (grains
+/// near the lens, lit by the LED, become the discs flash photographs show).
+struct LensParams {
+  double focal_length_mm{3.5};
+  double f_number{2.0};
+  double focus_distance_m{3.0};
+
+  template <class V>
+  void Visit(V& v) {
+    v("focal_length_mm", focal_length_mm, InRange(0.5, 500.0));
+    v("f_number", f_number, InRange(0.7, 64.0));
+    v("focus_distance_m", focus_distance_m, InRange(0.05, 1e6));
+  }
+
+  double BlurDiameterPx(double f_px, double z_m) const {
+    const double aperture_m = 1e-3 * focal_length_mm / f_number;
+    return f_px * aperture_m * std::abs(1.0 / z_m - 1.0 / focus_distance_m);
+  }
+};
+
 struct VisibleCameraParams {
   bool enabled{true};
   double rate_hz{20.0};
@@ -52,10 +77,12 @@ struct VisibleCameraParams {
   double target_mean{0.15};      // auto exposure: mean linear output wanted
   double auto_smoothing{0.5};    // per-frame fraction of the step to the target
   double gamma{2.2};
+  LensParams lens;
 
   template <class V>
   void Visit(V& v) {
     VisitCameraBasics(v, enabled, rate_hz, intrinsics, mount);
+    v("lens", lens);
     v("full_well_e", full_well_e, Positive());
     v("read_noise_e", read_noise_e, NonNegative());
     v("exposure_max", exposure_max, InRange(1.0, 1000.0));

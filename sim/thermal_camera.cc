@@ -203,14 +203,18 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
     cv::exp(length * -beta, transmission);
     L = L.mul(transmission) + (1.0 - transmission) * L_air;
   }
+  cv::Mat L_clean;  // L without the dust, for the label
   if (c.dust && c.dust->params().enabled) {
+    L_clean = L.clone();
     const float contrast = static_cast<float>(c.dust->params().thermal_contrast);
-    SplatDust(*c.dust, geometry_, c.T_W_C, frame.depth_m, transmission.empty() ? nullptr : &transmission,
+    SplatDust(c.dust->particles(), c.dust->params().particle_radius_m, geometry_, c.T_W_C, frame.depth_m,
+              transmission.empty() ? nullptr : &transmission,
+              /*lens=*/nullptr,  // nearly transparent in the LWIR: its blur disc would not show
               [&](const Eigen::Vector3d&, int, int) {
                 // At air temperature, and nearly transparent in the LWIR.
                 return std::pair<double, double>(L_air, contrast);
               },
-              &L, &frame.dust_label, static_cast<float>(1e-4 * L_air));
+              &L);
   }
 
   // Radiance → counts with fixed-pattern noise, drift and temporal noise.
@@ -242,6 +246,12 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
       counts[static_cast<std::size_t>(v) * W + u] =
           static_cast<std::uint16_t>(std::clamp(value, 0.0f, 16383.0f) + 0.5f);
     }
+  }
+  // Dust pixels: where the dust moves the counts by more than 5 σ of the
+  // temporal noise (Rose's criterion for seeing a spot).
+  if (!L_clean.empty()) {
+    const cv::Mat delta_counts = cv::abs(L - L_clean) * a;
+    frame.dust_label = delta_counts > 5.0f * sigma;
   }
   last_ = img;
   last_label_ = frame.dust_label;

@@ -64,17 +64,20 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
     cv::exp(length * -c.fog->params().beta_visible_1_m(), transmission);
     J = J.mul(transmission) + airlight * (1.0 - transmission);
   }
+  cv::Mat J_clean;  // J without the dust, for the label
   if (c.dust && c.dust->params().enabled) {
+    J_clean = J.clone();
     const cv::Mat illumination = LocalIllumination(J);
     const double albedo = c.dust->params().albedo;
     const SpotLight& led = c.led;
-    SplatDust(*c.dust, geometry_, c.T_W_C, frame.depth_m, transmission.empty() ? nullptr : &transmission,
+    SplatDust(c.dust->particles(), c.dust->params().particle_radius_m, geometry_, c.T_W_C, frame.depth_m,
+              transmission.empty() ? nullptr : &transmission, &p.lens,
               [&](const Eigen::Vector3d& p_W, int u, int v) {
                 // Lit by the LED and by the light around it.
                 return std::pair<double, double>(
                     albedo * (led.IlluminationAt(p_W) + illumination.at<float>(v, u)), 1.0);
               },
-              &J, &frame.dust_label, 0.01f);
+              &J);
   }
 
   // Auto exposure: step the log multiplier toward target/mean.
@@ -113,6 +116,20 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
       dst[x] = gamma_lut[index];
     }
   }
+  // Dust pixels: where the grains outshine the scene behind them, by more
+  // than 5 σ of its temporal noise (Rose's criterion for seeing a spot).
+  if (!J_clean.empty())
+    for (int y = 0; y < J.rows; ++y) {
+      const float* dusty = J.ptr<float>(y);
+      const float* clean = J_clean.ptr<float>(y);
+      unsigned char* label = frame.dust_label.ptr<unsigned char>(y);
+      for (int x = 0; x < J.cols; ++x) {
+        const float e = std::min(std::max(dusty[x], 0.0f) * to_electrons, full_well);
+        const float e_clean = std::min(std::max(clean[x], 0.0f) * to_electrons, full_well);
+        const float sigma = std::sqrt(e_clean + read * read);
+        if (std::abs(e - e_clean) > std::max(5.0f * sigma, e_clean)) label[x] = 255;
+      }
+    }
   return frame;
 }
 

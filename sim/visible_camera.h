@@ -34,7 +34,9 @@ struct ImagingConditions {
   SpotLight led;                   // the on-board light (lights dust)
 };
 
-/// A formed frame: the image, which pixels show dust (CV_8U, 255 = dust) and
+/// A formed frame: the image, which pixels show dust (CV_8U, 255 where the
+/// grains change the signal by more than 5 σ of its temporal noise and, in
+/// the visible, outshine the scene behind them) and
 /// the Z depth (CV_32F, m) in the camera's own (distorted) pixels.
 struct CameraFrame {
   Image image;

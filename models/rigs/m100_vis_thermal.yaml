@@ -13,6 +13,7 @@ visible:
   gain_max: 16
   target_mean: 0.15
   gamma: 2.2
+  lens: {focal_length_mm: 3.5, f_number: 2.0, focus_distance_m: 3.0}
 thermal:
   rate_hz: 30
   intrinsics: {width: 640, height: 512, fx: 765.0, fy: 765.0, cx: 319.5, cy: 255.5,

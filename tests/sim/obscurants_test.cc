@@ -6,6 +6,7 @@
 
 #include "models/vehicle_spec.h"
 #include "sim/camera_system.h"
+#include "sim/obscurant_imaging.h"
 #include "sim/world.h"
 
 namespace murk::sim {
@@ -107,9 +108,53 @@ TEST(FogField, DensityVariesAroundOneAndDrifts) {
   EXPECT_NE(fog.RelativeDensity(x, 0.0), fog.RelativeDensity(x, 30.0));
 }
 
+// One grain on the optical axis in front of a far wall, a black scene and a
+// grain of radiance 1: a pinhole images it into one pixel weighted by its
+// area π(f·a/Z)²; through the lens it becomes a disc of the thin-lens blur
+// diameter b = f·D·|1/Z − 1/s| that holds the same area, and at the focus
+// distance it is one pixel again.
+TEST(DustImaging, AGrainNearTheLensIsABlurDiscHoldingItsArea) {
+  const CameraIntrinsics k{200, 200, 455.0, 455.0, 99.5, 99.5, 0.0, 0.0, 0.0, 0.0};
+  const CameraGeometry geometry(k);
+  const cv::Mat far_wall(k.height, k.width, CV_32F, cv::Scalar(10.0f));
+  const double a = 1e-4;
+  LensParams lens;  // 3.5 mm, f/2, focused at 3 m
+  auto splat = [&](double z, const LensParams* l) {
+    const std::vector<DustParticle> grain{{Eigen::Vector3d(0, 0, z), Eigen::Vector3d::Zero(), 0.0, 0}};
+    cv::Mat J = cv::Mat::zeros(k.height, k.width, CV_32F);
+    SplatDust(grain, a, geometry, Eigen::Isometry3d::Identity(), far_wall, nullptr, l,
+              [](const Eigen::Vector3d&, int, int) { return std::pair<double, double>(1.0, 1.0); }, &J);
+    return J;
+  };
+  for (const double z : {0.1, 0.2, 0.3}) {
+    const double area = M_PI * std::pow(k.fx * a / z, 2);
+    const cv::Mat pinhole = splat(z, nullptr), blurred = splat(z, &lens);
+    EXPECT_EQ(cv::countNonZero(pinhole), 1) << z;
+    EXPECT_NEAR(cv::sum(pinhole)[0], area, 1e-6 * area) << z;
+    EXPECT_NEAR(cv::sum(blurred)[0], area, 1e-6 * area) << z;
+    const double b = k.fx * 3.5e-3 / 2.0 * (1.0 / z - 1.0 / 3.0);
+    const double R = std::hypot(k.fx * a / z, b / 2);
+    const int n = cv::countNonZero(blurred);
+    EXPECT_GE(n, M_PI * std::pow(R - 0.5, 2)) << z;
+    EXPECT_LE(n, M_PI * std::pow(R + 0.75, 2)) << z;
+    double lo, hi;
+    cv::minMaxLoc(blurred, &lo, &hi, nullptr, nullptr, blurred > 0);
+    EXPECT_FLOAT_EQ(static_cast<float>(lo), static_cast<float>(hi)) << z;  // a uniform disc
+    std::printf("Z %.1f m: blur %.1f px, disc of %d px (π R² = %.1f)\n", z, b, n, M_PI * R * R);
+  }
+  EXPECT_EQ(cv::countNonZero(splat(3.0, &lens)), 1);
+  // A scene nearer than the grain hides it.
+  const cv::Mat near_wall(k.height, k.width, CV_32F, cv::Scalar(0.05f));
+  cv::Mat J = cv::Mat::zeros(k.height, k.width, CV_32F);
+  const std::vector<DustParticle> grain{{Eigen::Vector3d(0, 0, 0.2), Eigen::Vector3d::Zero(), 0.0, 0}};
+  SplatDust(grain, a, geometry, Eigen::Isometry3d::Identity(), near_wall, nullptr, &lens,
+            [](const Eigen::Vector3d&, int, int) { return std::pair<double, double>(1.0, 1.0); }, &J);
+  EXPECT_EQ(cv::countNonZero(J), 0);
+}
+
 // In the dark mine, lit only by the LED: dust adds many small, strong
 // gradients to the visible image, at positions that change from frame to
-// frame; the thermal image stays within its temporal noise.
+// frame; the thermal image stays within twice its temporal noise.
 TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
   WorldParams wp;
   wp.environment.path = kRoot + "/models/worlds/mine_drift.xml";
@@ -159,7 +204,7 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
   }
   auto strong_gradients = [&](const Image& img) { return cv::Mat((gradient(img) > threshold) & dark); };
   cv::Mat previous;
-  int dust_sum = 0, clean_sum = 0, thermal_label_sum = 0;
+  int dust_sum = 0, clean_sum = 0, visible_label_sum = 0, thermal_label_sum = 0;
   double overlap_sum = 0.0;
   int pairs = 0;
   for (int k = 0; k < 6; ++k) {
@@ -189,25 +234,25 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
     cv::absdiff(a, b, diff);
     diff.convertTo(diff, CV_32F);
     const double sigma = rig.thermal.netd_K * rig.thermal.counts_per_K;
-    // Where grains cover the thermal image's pixels, they change it by less
-    // than the temporal noise (1 NETD).
-    const int labelled = cv::countNonZero(td.dust_label);
-    thermal_label_sum += labelled;
-    const double on_dust = labelled ? cv::mean(diff, td.dust_label)[0] : 0.0;
-    EXPECT_LT(on_dust, sigma) << k;
+    // The grains in view of both cameras (they look the same way) change
+    // the thermal image nowhere by more than twice its temporal noise, so
+    // its dust label (5 σ) stays empty while the visible one is not.
+    const int visible_labelled = cv::countNonZero(vd.dust_label);
+    EXPECT_GT(visible_labelled, 100) << k;
+    visible_label_sum += visible_labelled;
+    thermal_label_sum += cv::countNonZero(td.dust_label);
     double max_diff;
     cv::minMaxLoc(diff, nullptr, &max_diff);
-    EXPECT_LT(max_diff, 4.0 * sigma) << k;
+    EXPECT_LE(max_diff, 2.0 * sigma) << k;
     if (k == 5)
-      std::printf("visible: %d dust gradient pixels (clean %d); thermal |dust - clean| %.2f counts on dust, "
-                  "max %.1f (NETD %.1f counts)\n", n_dust, n_clean, on_dust, max_diff, sigma);
+      std::printf("visible: %d dust gradient pixels (clean %d), %d dust pixels; thermal max |dust - clean| "
+                  "%.1f counts (NETD %.1f counts)\n", n_dust, n_clean, visible_labelled, max_diff, sigma);
   }
-  // ...many more strong gradients than the clean image's noise makes...
+  // ...many more strong gradients than the clean image's noise makes.
   EXPECT_GT(dust_sum, 3 * clean_sum) << dust_sum << " vs " << clean_sum;
-  // ...and the thermal camera had grains in view.
-  EXPECT_GT(thermal_label_sum, 20);
-  std::printf("over 6 frames: %d dust gradient pixels (clean %d), %d thermal dust pixels\n", dust_sum, clean_sum,
-              thermal_label_sum);
+  EXPECT_EQ(thermal_label_sum, 0);
+  std::printf("over 6 frames: %d dust gradient pixels (clean %d); dust pixels: visible %d, thermal %d\n", dust_sum,
+              clean_sum, visible_label_sum, thermal_label_sum);
   const double mean_overlap = overlap_sum / pairs;
   EXPECT_LT(mean_overlap, 0.2);  // speckles do not stay where they were
   std::printf("mean frame-to-frame overlap of dust gradients %.3f\n", mean_overlap);
