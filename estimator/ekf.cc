@@ -41,6 +41,26 @@ bool ProjectLandmark(const CameraModel& model, const LandmarkState& l, Eigen::Ve
   return true;
 }
 
+bool PatchWarp(const CameraModel& model, const Eigen::Vector3d& p_C, const Eigen::Matrix3d& R_C0_C,
+               const Eigen::Vector3d& p_C0_C, Eigen::Matrix2d* warp) {
+  const Eigen::Vector3d p0 = R_C0_C * p_C + p_C0_C;
+  if (p0.z() <= 1e-6 || p_C.z() <= 1e-6) return false;
+  const CameraIntrinsics& k = model.intrinsics();
+  const Eigen::Vector2d x_n = p0.head<2>() / p0.z();  // the ray of u0 = π(p0)
+  Eigen::Matrix2d d_xd_d_xn;
+  model.Distort(x_n, &d_xd_d_xn);
+  const Eigen::Matrix2d d_xn_d_u = d_xd_d_xn.inverse() * Eigen::Vector2d(1.0 / k.fx, 1.0 / k.fy).asDiagonal();
+  const Eigen::Vector3d n(x_n.x(), x_n.y(), 1.0);
+  const Eigen::Vector3d b = n.normalized();
+  const Eigen::Matrix<double, 3, 2> d_b_d_u =
+      (Eigen::Matrix3d::Identity() - b * b.transpose()).leftCols<2>() * d_xn_d_u / n.norm();
+  Eigen::Vector2d uv;
+  Eigen::Matrix<double, 2, 3> d_u_d_p;
+  model.Project(p_C, &uv, &d_u_d_p);  // the Jacobian even where u leaves the image
+  *warp = d_u_d_p * R_C0_C.transpose() * p0.norm() * d_b_d_u;
+  return warp->allFinite();
+}
+
 double DOptimality(const Eigen::MatrixXd& covariance) {
   const Eigen::LLT<Eigen::MatrixXd> llt(covariance);
   if (llt.info() != Eigen::Success) return 0.0;
@@ -212,14 +232,35 @@ void Ekf::DropCamera(int camera, std::int64_t t_ns, const std::string& why) {
   Log(t_ns, std::string(NameOf(camera)) + ": " + why + ", its landmarks dropped");
 }
 
+void Ekf::CameraPose(int camera, Eigen::Matrix3d* R_W_C, Eigen::Vector3d* p_W_C) const {
+  const Extrinsics& e = x_.cameras[static_cast<std::size_t>(camera)];
+  const Eigen::Matrix3d R_W_B = x_.q_W_B.toRotationMatrix();
+  *R_W_C = R_W_B * e.q_B_C.toRotationMatrix();
+  *p_W_C = x_.p_W + R_W_B * e.p_B_C;
+}
+
 bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
   LandmarkState& l = x_.landmarks[static_cast<std::size_t>(slot)];
   Track& track = tracks_[static_cast<std::size_t>(slot)];
   const CameraRuntime& cam = cams_[static_cast<std::size_t>(camera)];
   const int k = LandmarkIndex(slot);
+  // The patch's warp from the view it was extracted in (held over the
+  // iterations); a patch seen at more than twice or half its size no longer
+  // matches.
+  Eigen::Matrix3d R_W_C;
+  Eigen::Vector3d p_W_C;
+  CameraPose(camera, &R_W_C, &p_W_C);
+  const Eigen::Matrix3d R_C0_C = track.R_W_C0.transpose() * R_W_C;
+  Eigen::Matrix2d warp;
+  const Eigen::Vector3d p_C0_C = track.R_W_C0.transpose() * (p_W_C - track.p_W_C0);
+  if (!PatchWarp(cam.model, l.bearing() / std::max(l.rho, 1e-3), R_C0_C, p_C0_C, &warp) ||
+      !(std::abs(warp.determinant()) >= 0.25 && std::abs(warp.determinant()) <= 4.0)) {
+    if (++track.failures >= params_.max_failures) RemoveLandmark(slot);
+    return false;
+  }
   const Eigen::Matrix2d P_mm = P_.block<2, 2>(k, k);
   const Eigen::Matrix<double, 3, 2> N = l.Tangent();
-  const double var = cam.params.intensity_sigma * cam.params.intensity_sigma;
+  const double nominal_var = cam.params.intensity_sigma * cam.params.intensity_sigma;
   Eigen::Vector2d delta = Eigen::Vector2d::Zero(), r = Eigen::Vector2d::Zero();
   Eigen::Matrix2d H = Eigen::Matrix2d::Zero(), S = Eigen::Matrix2d::Identity();
   PhotometricLinearization lin;
@@ -233,9 +274,12 @@ bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
       RemoveLandmark(slot);  // left the image
       return false;
     }
-    lin = LinearizePatch(pyramid, track.patch, uv, params_.patch, cam.params.huber_k);
+    lin = LinearizePatch(pyramid, track.patch, uv, warp, params_.patch, cam.params.huber_k);
     if (!lin.valid) break;
     H = lin.A * H_uv;
+    // The patch's own misfit, where it exceeds σ_I: model error that
+    // grows with the patch's contrast (interpolation across a hot edge).
+    const double var = std::max(nominal_var, lin.residual_variance);
     S = H * P_mm * H.transpose() + var * Eigen::Matrix2d::Identity();
     r = -lin.b + H * delta;
     const Eigen::Vector2d next = P_mm * H.transpose() * S.ldlt().solve(r);
@@ -314,6 +358,7 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
     const int slot = free_slots[next_free];
     Track track;
     if (!ExtractPatch(pyramid, Eigen::Vector2d(c.uv.x, c.uv.y), params_.patch, &track.patch)) continue;
+    CameraPose(camera, &track.R_W_C0, &track.p_W_C0);
     LandmarkState l;
     l.active = true;
     l.camera = camera;

@@ -205,6 +205,8 @@ class Ekf {
  private:
   struct Track {
     MultilevelPatch patch;
+    Eigen::Matrix3d R_W_C0{Eigen::Matrix3d::Identity()};  // the camera when the patch was extracted
+    Eigen::Vector3d p_W_C0{Eigen::Vector3d::Zero()};      // (estimated pose)
     int failures{0};
     int updates{0};  // good updates since insertion
   };
@@ -227,6 +229,8 @@ class Ekf {
   void PropagateTo(std::int64_t t_ns, const ImuSample& sample);
   void ProcessImage(const Image& image);
   bool UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera);
+  /// Camera c's estimated pose in W: R_W_B·R_B_C and p_W + R_W_B·p_B_C.
+  void CameraPose(int camera, Eigen::Matrix3d* R_W_C, Eigen::Vector3d* p_W_C) const;
   void InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& pyramid, FrameReport& report);
   void RemoveLandmark(int slot);
   void DropCamera(int camera, std::int64_t t_ns, const std::string& why);
@@ -264,6 +268,20 @@ class Ekf {
 /// false when it does not project into the image.
 bool ProjectLandmark(const CameraModel& model, const LandmarkState& l, Eigen::Vector2d* uv,
                      Eigen::Matrix2d* d_uv_d_mu = nullptr);
+
+/// The affine warp W of a landmark's patch (ROVIO's patch warping, from the
+/// geometry since the patch was extracted): a point next to the landmark,
+/// at pixel offset δ from it in the extraction camera C0 and at the same
+/// distance d from C0, is at offset W·δ in the current camera C:
+///   X(δ) = d·b(u0 + δ) (in C0),   u(δ) = π(R_C_C0·X(δ) + p_C_C0),
+///   W = ∂u/∂δ = ∂π/∂p(p_C) · R_C_C0 · d · ∂b/∂u(u0),
+/// with p_C the landmark in C, its point in C0 p0 = R_C0_C·p_C + p_C0_C,
+/// d = |p0|, u0 = π(p0), and b(u) the unit ray of pixel u,
+///   ∂b/∂u = (I − b·bᵀ)/|n| · [I₂; 0] · (∂x_d/∂x_n)⁻¹ · diag(1/f_x, 1/f_y),  n = (x_n, 1).
+/// (R_C0_C, p_C0_C) is the current camera's pose in C0.  False when the
+/// point is behind either camera.
+bool PatchWarp(const CameraModel& model, const Eigen::Vector3d& p_C, const Eigen::Matrix3d& R_C0_C,
+               const Eigen::Vector3d& p_C0_C, Eigen::Matrix2d* warp);
 
 /// det(Σ)^(1/n) of an n×n covariance (the D-optimality criterion).
 double DOptimality(const Eigen::MatrixXd& covariance);

@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <Eigen/QR>
+#include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -66,11 +67,13 @@ bool ExtractPatch(const ImagePyramid& pyramid, const Eigen::Vector2d& uv, const 
 }
 
 PhotometricLinearization LinearizePatch(const ImagePyramid& pyramid, const MultilevelPatch& patch,
-                                        const Eigen::Vector2d& uv, const PatchParams& p, double huber_k) {
+                                        const Eigen::Vector2d& uv, const Eigen::Matrix2d& warp,
+                                        const PatchParams& p, double huber_k) {
   PhotometricLinearization out;
   const int s = p.size;
   const int n = static_cast<int>(patch.values.size());
-  if (n == 0) return out;
+  if (n == 0 || !(std::abs(warp.determinant()) > 1e-6)) return out;
+  const Eigen::Matrix2d to_image_gradient = warp.inverse().transpose();
   Eigen::VectorXd I(n), P(n), scale(n);
   Eigen::MatrixXd G(n, 2);
   int j = 0;
@@ -80,12 +83,12 @@ PhotometricLinearization LinearizePatch(const ImagePyramid& pyramid, const Multi
     const double sc = std::ldexp(1.0, -l);
     for (int r = 0; r < s; ++r)
       for (int c = 0; c < s; ++c, ++j) {
+        const Eigen::Vector2d at = uv * sc + warp * Eigen::Vector2d(Offset(c, s), Offset(r, s));
         float v;
-        if (!Sample(img, uv.x() * sc + Offset(c, s), uv.y() * sc + Offset(r, s), &v)) return out;
+        if (!Sample(img, at.x(), at.y(), &v)) return out;
         I(j) = v;
         P(j) = patch.values[static_cast<std::size_t>(j)];
-        G(j, 0) = patch.gradients[static_cast<std::size_t>(j)].x() * sc;
-        G(j, 1) = patch.gradients[static_cast<std::size_t>(j)].y() * sc;
+        G.row(j) = sc * (to_image_gradient * patch.gradients[static_cast<std::size_t>(j)].cast<double>()).transpose();
       }
   }
   // Affine illumination fit I ≈ α·P + β (on centred P, so that it is well
@@ -121,6 +124,7 @@ PhotometricLinearization LinearizePatch(const ImagePyramid& pyramid, const Multi
   out.gain = ab(0);
   out.offset = ab(1) - ab(0) * mean_P;
   out.mean_abs_residual = e.cwiseAbs().mean();
+  out.residual_variance = std::max(0.0, ew.squaredNorm() - out.b.squaredNorm()) / std::max(1, n - 4);
   out.valid = true;
   return out;
 }

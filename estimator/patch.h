@@ -8,16 +8,23 @@
 // [first_level, last_level], with gradients ∇P_j (central differences)
 // taken when the patch was extracted.
 //
-// At a predicted pixel u the residual of sample j of level l is
-//   e_j = I_l(u/2^l + d_j) − (α·P_j + β),
+// At a predicted pixel u, with the patch's affine warp W (2×2, the image
+// offset of a patch offset; I when the view has not changed, see
+// PatchWarp in estimator/ekf.h), the residual of sample j of level l is
+//   e_j = I_l(u/2^l + W·d_j) − (α·P_j + β),
 // with the illumination gain α and offset β fitted by least squares, and
-//   ∂e_j/∂u = α·∇P_j / 2^l.
+//   ∂e_j/∂u = α·W⁻ᵀ·∇P_j / 2^l
+// (the template's gradient carried into the image: P(d) = I(u + W·d) gives
+// ∇P = Wᵀ·∇I).
 // Each row is weighted by the Huber weight √w_j, w_j = min(1, k/|e_j|);
 // the columns of ∂e/∂u are made orthogonal to the affine model [P_j, 1]
 // (variable projection, so α and β do not absorb the displacement), and a
 // Householder QR J = Q·[A; 0] reduces the stack to the 2-D equation
 //   A·Δu ≈ −b,  b = (Qᵀe)_{0..1},
-// whose noise is σ²·I₂ when each sample's is σ².
+// whose noise is σ²·I₂ when each sample's is σ².  What the affine model and
+// the displacement leave unexplained estimates that σ² from the patch
+// itself (the variance of unit weight of the fit, n samples, 4 parameters):
+//   σ̂² = (‖√w·e‖² − ‖b‖²) / (n − 4).
 #pragma once
 
 #include <Eigen/Core>
@@ -68,12 +75,14 @@ struct PhotometricLinearization {
   Eigen::Vector2d b{Eigen::Vector2d::Zero()};
   double gain{1.0}, offset{0.0};   // α, β
   double mean_abs_residual{0.0};   // after the affine fit, intensity units
+  double residual_variance{0.0};   // σ̂², intensity units²
 };
 
-/// The reduced photometric equation of `patch` at level-0 pixel `uv`;
-/// `huber_k` is the Huber threshold in intensity units.
+/// The reduced photometric equation of `patch` at level-0 pixel `uv`, its
+/// samples placed through `warp` (W above); `huber_k` is the Huber threshold
+/// in intensity units.
 PhotometricLinearization LinearizePatch(const ImagePyramid& pyramid, const MultilevelPatch& patch,
-                                        const Eigen::Vector2d& uv, const PatchParams& params,
-                                        double huber_k);
+                                        const Eigen::Vector2d& uv, const Eigen::Matrix2d& warp,
+                                        const PatchParams& params, double huber_k);
 
 }  // namespace murk::estimator

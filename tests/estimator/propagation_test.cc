@@ -164,6 +164,34 @@ TEST(PatchLocation, PixelJacobianMatchesFiniteDifferences) {
       }, J, 1e-7, 1e-5);
 }
 
+// The warp of a patch: the neighbours of the landmark's pixel in the
+// extraction camera C0, at the landmark's distance from C0, seen from a
+// camera C moved and turned since.
+TEST(PatchWarp, MatchesFiniteDifferencesOfTheNeighbouringRays) {
+  const CameraModel model(CameraIntrinsics{640, 512, 765.0, 760.0, 319.5, 255.5, -0.05, 0.01, 0.001, -0.002});
+  const Eigen::Matrix3d R_C0_C = Exp(Eigen::Vector3d(0.05, -0.2, 0.1));
+  const Eigen::Vector3d p_C0_C(0.3, -0.1, 0.8);  // moved 0.8 m toward the point
+  const Eigen::Vector3d p_C(0.4, -0.3, 2.5);
+  Eigen::Matrix2d W;
+  ASSERT_TRUE(PatchWarp(model, p_C, R_C0_C, p_C0_C, &W));
+  const Eigen::Vector3d p0 = R_C0_C * p_C + p_C0_C;
+  Eigen::Vector2d u0, u;
+  model.Project(p0, &u0);
+  model.Project(p_C, &u);
+  ExpectJacobianMatchesFiniteDifference(
+      "du/ddelta", [&](const Eigen::VectorXd& d) {
+        const Eigen::Vector3d X = p0.norm() * model.Unproject(u0 + d);
+        Eigen::Vector2d q;
+        model.Project(R_C0_C.transpose() * (X - p_C0_C), &q);
+        return Eigen::VectorXd(q - u);
+      }, W, 1e-4, 1e-6);
+  // Nearer than at extraction: the patch is seen larger.
+  EXPECT_GT(W.determinant(), 1.2);
+  // Not moved: no warp.
+  ASSERT_TRUE(PatchWarp(model, p_C, Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), &W));
+  EXPECT_LT((W - Eigen::Matrix2d::Identity()).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 TEST(StateBoxPlus, MinusUndoesPlus) {
   const FilterState x = MovingState();
   Eigen::VectorXd d = Eigen::VectorXd::LinSpaced(x.dim(), -0.05, 0.07);
