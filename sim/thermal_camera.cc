@@ -13,6 +13,7 @@ namespace {
 
 constexpr double kMinC = -60.0, kMaxC = 401.0, kStepC = 0.25;
 constexpr int kDetailOctaves = 4;
+constexpr int kTextureOctaves = 3;
 
 double PlanckBand(double T_kelvin) {
   constexpr double h = 6.62607015e-34, c = 2.99792458e8, k = 1.380649e-23;
@@ -52,7 +53,7 @@ ThermalCamera::ThermalCamera(const ThermalCameraParams& params, double air_tempe
       geom_materials_(std::move(geom_materials)),
       geometry_(params.intrinsics),
       noise_(seed),
-      texture_(seed ^ 0x7E47E47EULL, 3),
+      texture_(seed ^ 0x7E47E47EULL, kTextureOctaves),
       detail_(seed ^ 0xDE7A11EDULL, kDetailOctaves),
       rng_(seed ^ 0xF1F1F1ULL),
       next_ffc_ns_(params.ffc_period_s > 0 ? ToNanoseconds(params.ffc_period_s) : INT64_MAX) {
@@ -159,19 +160,42 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   frame.dust_label = cv::Mat::zeros(ids.size(), CV_8U);
   const int W = ids.cols, H = ids.rows;
 
-  // Temperature texture on a coarse grid of world points (it is smooth).
+  // Temperature texture on a coarse grid of world points, band-limited to
+  // what the grid can carry: octaves whose lattice is finer than four grid
+  // steps on the surface fade out (as Detail does per pixel), or bilinear
+  // upsampling from the camera-fixed grid would alias them into a pattern
+  // that moves with the camera.
   constexpr int kStep = 4;
   const int gw = W / kStep + 2, gh = H / kStep + 2;
-  cv::Mat coarse(gh, gw, CV_32F);
+  cv::Mat grid_ids(gh, gw, CV_32S);
+  std::vector<Eigen::Vector3d> grid_W(static_cast<std::size_t>(gw) * gh);
   for (int gy = 0; gy < gh; ++gy)
     for (int gx = 0; gx < gw; ++gx) {
       const int u = std::min(gx * kStep, W - 1), v = std::min(gy * kStep, H - 1);
-      const int id = ids.at<int>(v, u);
+      grid_ids.at<int>(gy, gx) = ids.at<int>(v, u);
+      const cv::Vec2f x_n = geometry_.normalized().at<cv::Vec2f>(v, u);
+      grid_W[static_cast<std::size_t>(gy) * gw + gx] =
+          c.T_W_C * (frame.depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0));
+    }
+  auto grid_step = [&](int gy, int gx, int dy, int dx) {  // the nearer neighbour on the same surface
+    double best = std::numeric_limits<double>::infinity();
+    for (int sgn : {-1, 1}) {
+      const int y = gy + sgn * dy, x = gx + sgn * dx;
+      if (y < 0 || y >= gh || x < 0 || x >= gw || grid_ids.at<int>(y, x) != grid_ids.at<int>(gy, gx)) continue;
+      best = std::min(best, (grid_W[static_cast<std::size_t>(y) * gw + x] - grid_W[static_cast<std::size_t>(gy) * gw + gx]).norm());
+    }
+    return best;
+  };
+  cv::Mat coarse(gh, gw, CV_32F);
+  for (int gy = 0; gy < gh; ++gy)
+    for (int gx = 0; gx < gw; ++gx) {
+      const int id = grid_ids.at<int>(gy, gx);
       const double scale = id >= 0 && id < static_cast<int>(geom_materials_.size())
                                ? geom_materials_[id].texture_scale_m : 1.0;
-      const cv::Vec2f x_n = geometry_.normalized().at<cv::Vec2f>(v, u);
-      const Eigen::Vector3d p_C = frame.depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0);
-      coarse.at<float>(gy, gx) = static_cast<float>(texture_(c.T_W_C * p_C / scale) / 0.3);
+      const double footprint = std::max(grid_step(gy, gx, 0, 1), grid_step(gy, gx, 1, 0));
+      const double octaves = std::isfinite(footprint) ? std::log2(scale / footprint) - 1.0 : kTextureOctaves;
+      coarse.at<float>(gy, gx) = static_cast<float>(
+          texture_(grid_W[static_cast<std::size_t>(gy) * gw + gx] / scale, std::clamp(octaves, 0.0, double(kTextureOctaves))) / 0.3);
     }
   const cv::Mat texture = UpsampleGrid(coarse, kStep, ids.size());
   const cv::Mat detail = Detail(ids, frame.depth_m, c.T_W_C);

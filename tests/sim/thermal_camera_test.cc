@@ -123,25 +123,30 @@ TEST(ThermalCamera, FfcBeforeTheFirstFrameFormsAFrame) {
 }
 
 
+// The raw counts of a noise-free Small() camera facing a wall of material
+// `m` at `depth_m`, moved sideways by `shift_m`.
+cv::Mat WallCounts(const ThermalMaterial& m, double depth_m, double shift_m) {
+  ThermalCameraParams p = Small();
+  p.netd_K = 0;
+  ThermalCamera cam(p, 18.0, {m}, 5);
+  UniformScene s(cam);
+  s.depth.setTo(depth_m);
+  ImagingConditions c;
+  c.T_W_C.translation() = Eigen::Vector3d(shift_m, 0.0, 0.0);
+  return Counts(cam.Form(s.ids, s.depth, c, 0).image);
+}
+
 // A wall of fine surface detail (lattice 10 cm) at distance d: the pixel's
 // footprint is d/f = d/60 m.  At 3 m (5 cm/px) no octave is resolved and the
 // wall is flat; at 0.5 m (8 mm/px) the detail shows, and it is fixed to the
 // wall: moving the camera by one footprint sideways moves the image by one
 // pixel.
 TEST(ThermalCamera, SurfaceDetailIsFixedToTheWallAndFadesWhereThePixelCannotResolveIt) {
-  ThermalCameraParams p = Small();
-  p.netd_K = 0;
+  const ThermalCameraParams p = Small();
   ThermalMaterial m = Flat(p.reference_temperature_c);
   m.detail_amplitude_K = 0.5;
   m.detail_scale_m = 0.1;
-  auto form = [&](double depth_m, double shift_m) {
-    ThermalCamera cam(p, 18.0, {m}, 5);
-    UniformScene s(cam);
-    s.depth.setTo(depth_m);
-    ImagingConditions c;
-    c.T_W_C.translation() = Eigen::Vector3d(shift_m, 0.0, 0.0);
-    return Counts(cam.Form(s.ids, s.depth, c, 0).image);
-  };
+  auto form = [&](double depth_m, double shift_m) { return WallCounts(m, depth_m, shift_m); };
   cv::Scalar mean, sd;
   cv::meanStdDev(form(3.0, 0.0), mean, sd);
   EXPECT_LT(sd[0], 0.5) << "unresolved detail must not alias";
@@ -154,6 +159,27 @@ TEST(ThermalCamera, SurfaceDetailIsFixedToTheWallAndFadesWhereThePixelCannotReso
   double max_diff;
   cv::minMaxLoc(cv::abs(moved(inner) - near(inner + cv::Point(1, 0))), nullptr, &max_diff);
   EXPECT_LT(max_diff, 0.1 * std_near) << "std " << std_near;
+}
+
+// The temperature texture is computed on a camera-fixed grid of 4 pixels;
+// where the grid is coarser than the texture's finest octave (a radiator's
+// 0.3 m texture at 1.5 m through a 60 px lens: 0.1 m per grid step) those
+// octaves fade, so that a camera moved by one pixel's footprint sees the
+// same image moved by one pixel, not a pattern that travels with it.
+TEST(ThermalCamera, TemperatureTextureStaysOnTheWallWhereTheGridIsCoarse) {
+  ThermalMaterial m = Flat(Small().reference_temperature_c);
+  m.texture_amplitude_K = 3.0;
+  m.texture_scale_m = 0.3;
+  const double depth = 1.5;
+  const cv::Mat here = WallCounts(m, depth, 0.0), moved = WallCounts(m, depth, depth / 60.0);
+  const cv::Rect inner(4, 4, here.cols - 9, here.rows - 8);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(here(inner), mean, sd);
+  cv::Scalar rms_mean, rms;
+  cv::meanStdDev(moved(inner) - here(inner + cv::Point(1, 0)), rms_mean, rms);
+  std::printf("texture std %.2f counts, moved by a pixel: rms mismatch %.2f counts\n", sd[0], rms[0]);
+  EXPECT_GT(sd[0], 2.0);  // the coarse octave is still there
+  EXPECT_LT(rms[0], 0.1 * sd[0]);
 }
 
 }  // namespace
