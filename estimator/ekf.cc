@@ -15,6 +15,8 @@
 namespace murk::estimator {
 namespace {
 
+constexpr double kMaxWarpAreaRatio = 4.0;  // a patch's area scale, either way
+
 int CameraOf(const std::string& name) { return name == "thermal" ? 1 : 0; }
 const char* NameOf(int c) { return c == 1 ? "thermal" : "visible"; }
 
@@ -245,8 +247,8 @@ bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
   const CameraRuntime& cam = cams_[static_cast<std::size_t>(camera)];
   const int k = LandmarkIndex(slot);
   // The patch's warp from the view it was extracted in (held over the
-  // iterations); a patch seen at more than twice or half its size no longer
-  // matches.
+  // iterations); a patch seen at more than twice or half its size
+  // (|det W| outside [1/kMaxWarpAreaRatio, kMaxWarpAreaRatio]) no longer matches.
   Eigen::Matrix3d R_W_C;
   Eigen::Vector3d p_W_C;
   CameraPose(camera, &R_W_C, &p_W_C);
@@ -254,7 +256,8 @@ bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
   Eigen::Matrix2d warp;
   const Eigen::Vector3d p_C0_C = track.R_W_C0.transpose() * (p_W_C - track.p_W_C0);
   if (!PatchWarp(cam.model, l.bearing() / std::max(l.rho, 1e-3), R_C0_C, p_C0_C, &warp) ||
-      !(std::abs(warp.determinant()) >= 0.25 && std::abs(warp.determinant()) <= 4.0)) {
+      !(std::abs(warp.determinant()) >= 1.0 / kMaxWarpAreaRatio &&
+        std::abs(warp.determinant()) <= kMaxWarpAreaRatio)) {
     if (++track.failures >= params_.max_failures) RemoveLandmark(slot);
     return false;
   }

@@ -28,8 +28,9 @@ cv::Mat FogOpticalLength(const FogField& fog, const CameraGeometry& geometry,
 /// Splats dust grains of radius a into a linear image J (in place).  A
 /// grain at depth Z is a disc of radius f·a/Z; through a lens (null: a
 /// pinhole) it is spread over the blur disc b(Z) (models/camera_rig.h,
-/// LensParams), so its image is a disc of radius R = √((f·a/Z)² + (b/2)²) holding the grain's area: each of its
-/// n pixels (n = 1 when R < ½) gets the weight w = α·min(1, π(f·a/Z)²/n).
+/// LensParams), so its image is a disc of radius R = √((f·a/Z)² + (b/2)²)
+/// holding the grain's area: each of its n pixels (n = 1 when R < ½) gets
+/// the weight w = α·min(1, π(f·a/Z)²/n).
 /// Pixels where the scene is nearer than the grain are left alone.
 /// `particle(p_W, u, v)` gives its radiance L_p and opacity α; a covered
 /// pixel becomes

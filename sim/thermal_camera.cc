@@ -15,6 +15,31 @@ constexpr double kMinC = -60.0, kMaxC = 401.0, kStepC = 0.25;
 constexpr int kDetailOctaves = 4;
 constexpr int kTextureOctaves = 3;
 
+// A surface's footprint at sample (v, u) of a grid of world points (one
+// per pixel, or per coarse-grid node): along each image axis the distance
+// to the nearer neighbour on the same surface (so that a silhouette does not
+// blur the surface beside it), the larger of the two axes; ∞ with no
+// neighbour on the surface.
+template <class Point>
+double SurfaceFootprint(const cv::Mat& ids, const cv::Mat& points, int v, int u) {
+  const int id = ids.at<int>(v, u);
+  auto along = [&](int dv, int du) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int sgn : {-1, 1}) {
+      const int vv = v + sgn * dv, uu = u + sgn * du;
+      if (vv < 0 || vv >= ids.rows || uu < 0 || uu >= ids.cols || ids.at<int>(vv, uu) != id) continue;
+      best = std::min(best, cv::norm(points.at<Point>(vv, uu) - points.at<Point>(v, u)));
+    }
+    return best;
+  };
+  return std::max(along(0, 1), along(1, 0));
+}
+
+// The band limit of value noise of lattice `scale_m` sampled every
+// `footprint_m`: an octave of lattice L is whole while L ≥ 4·footprint and
+// gone at L = 2·footprint (ValueNoise3's fractional octave count).
+double ResolvedOctaves(double scale_m, double footprint_m) { return std::log2(scale_m / footprint_m) - 1.0; }
+
 double PlanckBand(double T_kelvin) {
   constexpr double h = 6.62607015e-34, c = 2.99792458e8, k = 1.380649e-23;
   constexpr double lo = 8e-6, hi = 14e-6;
@@ -98,26 +123,14 @@ cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const 
     }
   cv::Mat detail = cv::Mat::zeros(H, W, CV_32F);
   if (!any) return detail;
-  // Footprint along an image axis: the nearer neighbour on the same surface
-  // (the smaller step), so that a silhouette does not blur the detail beside it.
-  auto step = [&](int v, int u, int dv, int du) {
-    float best = std::numeric_limits<float>::infinity();
-    const int id = ids.at<int>(v, u);
-    for (int sgn : {-1, 1}) {
-      const int vv = v + sgn * dv, uu = u + sgn * du;
-      if (vv < 0 || vv >= H || uu < 0 || uu >= W || ids.at<int>(vv, uu) != id) continue;
-      best = std::min(best, static_cast<float>(cv::norm(p_W.at<cv::Vec3f>(vv, uu) - p_W.at<cv::Vec3f>(v, u))));
-    }
-    return best;
-  };
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const int id = ids.at<int>(v, u);
       if (!has_detail(id)) continue;
-      const float s = std::max(step(v, u, 0, 1), step(v, u, 1, 0));
-      if (!std::isfinite(s) || s <= 0.0f) continue;
+      const double s = SurfaceFootprint<cv::Vec3f>(ids, p_W, v, u);
+      if (!std::isfinite(s) || s <= 0.0) continue;
       const double scale = geom_materials_[id].detail_scale_m;
-      const double octaves = std::log2(scale / s) - 1.0;
+      const double octaves = ResolvedOctaves(scale, s);
       if (octaves <= 0.0) continue;
       const cv::Vec3f p = p_W.at<cv::Vec3f>(v, u);
       detail.at<float>(v, u) = static_cast<float>(detail_(Eigen::Vector3d(p[0], p[1], p[2]) / scale, octaves) / 0.3);
@@ -167,35 +180,26 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   // that moves with the camera.
   constexpr int kStep = 4;
   const int gw = W / kStep + 2, gh = H / kStep + 2;
-  cv::Mat grid_ids(gh, gw, CV_32S);
-  std::vector<Eigen::Vector3d> grid_W(static_cast<std::size_t>(gw) * gh);
+  cv::Mat grid_ids(gh, gw, CV_32S), grid_W(gh, gw, CV_64FC3);
   for (int gy = 0; gy < gh; ++gy)
     for (int gx = 0; gx < gw; ++gx) {
       const int u = std::min(gx * kStep, W - 1), v = std::min(gy * kStep, H - 1);
       grid_ids.at<int>(gy, gx) = ids.at<int>(v, u);
       const cv::Vec2f x_n = geometry_.normalized().at<cv::Vec2f>(v, u);
-      grid_W[static_cast<std::size_t>(gy) * gw + gx] =
-          c.T_W_C * (frame.depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0));
+      const Eigen::Vector3d q = c.T_W_C * (frame.depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0));
+      grid_W.at<cv::Vec3d>(gy, gx) = {q.x(), q.y(), q.z()};
     }
-  auto grid_step = [&](int gy, int gx, int dy, int dx) {  // the nearer neighbour on the same surface
-    double best = std::numeric_limits<double>::infinity();
-    for (int sgn : {-1, 1}) {
-      const int y = gy + sgn * dy, x = gx + sgn * dx;
-      if (y < 0 || y >= gh || x < 0 || x >= gw || grid_ids.at<int>(y, x) != grid_ids.at<int>(gy, gx)) continue;
-      best = std::min(best, (grid_W[static_cast<std::size_t>(y) * gw + x] - grid_W[static_cast<std::size_t>(gy) * gw + gx]).norm());
-    }
-    return best;
-  };
   cv::Mat coarse(gh, gw, CV_32F);
   for (int gy = 0; gy < gh; ++gy)
     for (int gx = 0; gx < gw; ++gx) {
       const int id = grid_ids.at<int>(gy, gx);
       const double scale = id >= 0 && id < static_cast<int>(geom_materials_.size())
                                ? geom_materials_[id].texture_scale_m : 1.0;
-      const double footprint = std::max(grid_step(gy, gx, 0, 1), grid_step(gy, gx, 1, 0));
-      const double octaves = std::isfinite(footprint) ? std::log2(scale / footprint) - 1.0 : kTextureOctaves;
+      const double footprint = SurfaceFootprint<cv::Vec3d>(grid_ids, grid_W, gy, gx);
+      const double octaves = std::isfinite(footprint) ? ResolvedOctaves(scale, footprint) : kTextureOctaves;
+      const cv::Vec3d q = grid_W.at<cv::Vec3d>(gy, gx);
       coarse.at<float>(gy, gx) = static_cast<float>(
-          texture_(grid_W[static_cast<std::size_t>(gy) * gw + gx] / scale, std::clamp(octaves, 0.0, double(kTextureOctaves))) / 0.3);
+          texture_(Eigen::Vector3d(q[0], q[1], q[2]) / scale, std::clamp(octaves, 0.0, double(kTextureOctaves))) / 0.3);
     }
   const cv::Mat texture = UpsampleGrid(coarse, kStep, ids.size());
   const cv::Mat detail = Detail(ids, frame.depth_m, c.T_W_C);
