@@ -365,6 +365,7 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
     LandmarkState l;
     l.active = true;
     l.camera = camera;
+    l.id = ++next_landmark_id_;
     SetBearing(l, cam.model.Unproject(Eigen::Vector2d(c.uv.x, c.uv.y)));
     l.rho = rho0;
     x_.landmarks[static_cast<std::size_t>(slot)] = l;

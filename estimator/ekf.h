@@ -261,6 +261,7 @@ class Ekf {
   std::int64_t last_established_ns_{0};  // the last frame with enough established landmarks
   int inserted_since_established_{0};     // landmarks inserted since that frame
   int resets_{0};
+  long next_landmark_id_{0};
   bool diverged_{false};
 };
 

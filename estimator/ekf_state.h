@@ -44,6 +44,7 @@ struct Extrinsics {
 struct LandmarkState {
   bool active{false};
   int camera{0};
+  long id{0};
   Eigen::Quaterniond q_mu{Eigen::Quaterniond::Identity()};
   double rho{0.0};
 

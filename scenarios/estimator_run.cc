@@ -11,6 +11,8 @@
 namespace murk {
 namespace {
 
+constexpr std::size_t kMaxPendingFrames = 16;
+
 std::FILE* Open(const std::filesystem::path& p) {
   std::FILE* f = std::fopen(p.c_str(), "w");
   if (!f) throw std::runtime_error(p.string() + ": cannot write");
@@ -32,15 +34,26 @@ nlohmann::ordered_json EstimatorMetrics::ToJson() const {
           {"estimator_cpu_fraction", estimator_cpu_fraction},
           {"estimator_ms_p99", estimator_ms_p99},
           {"diverged", diverged},
-          {"resets", resets}};
+          {"resets", resets},
+          {"landmark_pixel_error_p50_visible", landmark_pixel_error_p50_visible},
+          {"landmark_pixel_error_p50_thermal", landmark_pixel_error_p50_thermal},
+          {"landmark_inverse_depth_error_p50", landmark_inverse_depth_error_p50}};
 }
 
 EstimatorRun::EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder)
     : ekf_(scenario.params.estimator.ekf, scenario.rig(), scenario.params.sensors.imu,
-           scenario.params.estimator.entropy_mask, scenario.params.estimator.corners, start.p_W_B, controller::YawOf(start.q_W_B)) {
+           scenario.params.estimator.entropy_mask, scenario.params.estimator.corners, start.p_W_B, controller::YawOf(start.q_W_B)),
+      T_B_C_{scenario.params.sensors.visible.mount.T_B_C(), scenario.params.sensors.thermal.mount.T_B_C()},
+      time_offsets_s_{scenario.params.sensors.visible.mount.time_offset_s,
+                      scenario.params.sensors.thermal.mount.time_offset_s},
+      landmark_truth_({CameraModel(scenario.params.sensors.visible.intrinsics),
+                       CameraModel(scenario.params.sensors.thermal.intrinsics)}) {
   tum_ = Open(folder / "estimate.tum");
   csv_ = Open(folder / "estimator.csv");
   log_ = Open(folder / "estimator.log");
+  landmarks_ = Open(folder / "landmarks.csv");
+  std::fputs("#timestamp [ns],camera,id,rho [m^-1],sigma_rho [m^-1],true_rho [m^-1],u [px],v [px],u_true [px],v_true [px]\n",
+             landmarks_);
   std::fputs("# timestamp tx ty tz qx qy qz qw\n", tum_);
   std::fputs(
       "#timestamp [ns],camera,suspended,tracked_visible,tracked_thermal,active_visible,active_thermal,"
@@ -51,7 +64,7 @@ EstimatorRun::EstimatorRun(const Scenario& scenario, const VehicleState& start, 
 }
 
 EstimatorRun::~EstimatorRun() {
-  for (std::FILE* f : {tum_, csv_, log_})
+  for (std::FILE* f : {tum_, csv_, log_, landmarks_})
     if (f) std::fclose(f);
 }
 
@@ -60,6 +73,10 @@ void EstimatorRun::OnStep(const StepEvents& ev) {
   if (ev.imu) ekf_.AddImu(*ev.imu);
   for (const auto& f : ev.frames) ekf_.AddImage(f.image);
   cpu_ms_ += ThreadCpuMs() - cpu0;
+  for (const auto& f : ev.frames) {
+    pending_frames_.push_back(f);
+    if (pending_frames_.size() > kMaxPendingFrames) pending_frames_.pop_front();  // a filter that reports nothing
+  }
   if (ev.groundtruth) {
     const VehicleState& s = ev.groundtruth->truth.state;
     recent_truth_.push_back(*ev.groundtruth);
@@ -105,6 +122,7 @@ void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
       est_positions_.push_back(o.p_W);
       true_positions_.push_back(*p_true);
     }
+    ScoreLandmarks(r);
     frame_ms_.push_back(r.update_ms);
     dopt_last_ = r.d_optimality;
     std::fprintf(csv_,
@@ -115,6 +133,47 @@ void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
                  o.p_W.x(), o.p_W.y(), o.p_W.z(), o.q_W_B.w(), o.q_W_B.x(), o.q_W_B.y(), o.q_W_B.z(), o.v_W.x(),
                  o.v_W.y(), o.v_W.z(), std::sqrt(Pp(0, 0)), std::sqrt(Pp(1, 1)), std::sqrt(Pp(2, 2)), err, nees);
   }
+}
+
+std::optional<Eigen::Isometry3d> EstimatorRun::TruePoseAt(std::int64_t t_ns) const {
+  for (std::size_t k = 1; k < recent_truth_.size(); ++k) {
+    const VehicleState& a = recent_truth_[k - 1].truth.state;
+    const VehicleState& b = recent_truth_[k].truth.state;
+    if (a.t_ns > t_ns || t_ns > b.t_ns) continue;
+    const double s = static_cast<double>(t_ns - a.t_ns) / static_cast<double>(std::max<std::int64_t>(1, b.t_ns - a.t_ns));
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = a.q_W_B.slerp(s, b.q_W_B).toRotationMatrix();
+    T.translation() = a.p_W_B + s * (b.p_W_B - a.p_W_B);
+    return T;
+  }
+  return std::nullopt;
+}
+
+void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
+  // The filter reports frames in exposure order: the report's frame is the
+  // pending one of its camera at its exposure time, and older ones never come.
+  const int c = r.camera == "visible" ? 0 : 1;
+  auto exposure = [&](const sim::CameraFrame& f) {
+    return f.image.t_ns - ToNanoseconds(time_offsets_s_[f.image.camera == "visible" ? 0 : 1]);
+  };
+  const std::optional<Eigen::Isometry3d> T_W_B = TruePoseAt(r.odometry.t_ns);
+  for (auto f = pending_frames_.begin(); f != pending_frames_.end(); ++f) {
+    if (f->image.camera != r.camera || exposure(*f) != r.odometry.t_ns) continue;
+    if (T_W_B && !f->depth_m.empty()) {
+      const Eigen::Isometry3d T_W_C = *T_W_B * T_B_C_[static_cast<std::size_t>(c)];
+      for (const LandmarkTruthRow& row :
+           landmark_truth_.Observe(r.odometry.t_ns, c, T_W_C, f->depth_m, ekf_.state(), ekf_.covariance())) {
+        std::fprintf(landmarks_, "%lld,%s,%ld,%.6g,%.6g,%.6g,%.3f,%.3f,%.3f,%.3f\n", static_cast<long long>(row.t_ns),
+                     r.camera.c_str(), row.id, row.rho, row.sigma_rho, row.true_rho, row.uv.x(), row.uv.y(),
+                     row.uv_true.x(), row.uv_true.y());
+        if (std::isfinite(row.uv_true.x())) pixel_errors_[static_cast<std::size_t>(c)].push_back(row.PixelError());
+        if (row.rho > 0.0) inverse_depth_errors_.push_back(std::abs(std::log(row.rho / row.true_rho)));
+      }
+    }
+    pending_frames_.erase(f);
+    break;
+  }
+  while (!pending_frames_.empty() && exposure(pending_frames_.front()) < r.odometry.t_ns) pending_frames_.pop_front();
 }
 
 EstimatorMetrics EstimatorRun::Finish() {
@@ -134,7 +193,10 @@ EstimatorMetrics EstimatorRun::Finish() {
   m.estimator_ms_p99 = Quantile(frame_ms_, 0.99);
   m.diverged = ekf_.diverged();
   m.resets = ekf_.resets();
-  for (std::FILE** f : {&tum_, &csv_, &log_}) {
+  m.landmark_pixel_error_p50_visible = Quantile(pixel_errors_[0], 0.5);
+  m.landmark_pixel_error_p50_thermal = Quantile(pixel_errors_[1], 0.5);
+  m.landmark_inverse_depth_error_p50 = Quantile(inverse_depth_errors_, 0.5);
+  for (std::FILE** f : {&tum_, &csv_, &log_, &landmarks_}) {
     std::fclose(*f);
     *f = nullptr;
   }

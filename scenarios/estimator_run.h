@@ -3,6 +3,8 @@
 //   estimate.tum    the estimate at IMU rate (TUM: t x y z qx qy qz qw)
 //   estimator.csv   one row per processed image (FrameReport)
 //   estimator.log   the filter's events (initialisation, suspensions, resets)
+//   landmarks.csv   every landmark at every frame against its true point
+//                   (scenarios/landmark_truth.h)
 // and scores it against ground truth (scenarios/trajectory_metrics.h).
 #pragma once
 
@@ -16,6 +18,7 @@
 
 #include "estimator/ekf.h"
 #include "scenarios/flight_loop.h"
+#include "scenarios/landmark_truth.h"
 #include "scenarios/scenario.h"
 
 namespace murk {
@@ -34,6 +37,10 @@ struct EstimatorMetrics {
   double estimator_ms_p99{0.0};        // per processed image
   bool diverged{false};
   int resets{0};
+  // Against the true points (landmark_truth.h), medians over all rows.
+  double landmark_pixel_error_p50_visible{0.0};
+  double landmark_pixel_error_p50_thermal{0.0};
+  double landmark_inverse_depth_error_p50{0.0};  // |ln(ρ̂/ρ)|
 
   /// The keys above, as metrics.json holds them.
   nlohmann::ordered_json ToJson() const;
@@ -51,6 +58,9 @@ class EstimatorRun {
 
  private:
   void Consume(const std::vector<estimator::FrameReport>& reports);
+  void ScoreLandmarks(const estimator::FrameReport& report);
+  /// The true body pose at t_ns, between the IMU ticks around it.
+  std::optional<Eigen::Isometry3d> TruePoseAt(std::int64_t t_ns) const;
 
   estimator::Ekf ekf_;
   std::FILE* tum_{nullptr};
@@ -68,6 +78,14 @@ class EstimatorRun {
   double distance_m_{0.0};
   double dopt_last_{0.0};
   VehicleState last_truth_;
+  // Frames given to the filter and not yet scored (it queues them).
+  std::deque<sim::CameraFrame> pending_frames_;
+  std::array<Eigen::Isometry3d, estimator::kCameras> T_B_C_;
+  std::array<double, estimator::kCameras> time_offsets_s_;
+  LandmarkTruth landmark_truth_;
+  std::FILE* landmarks_{nullptr};
+  std::array<std::vector<double>, estimator::kCameras> pixel_errors_;
+  std::vector<double> inverse_depth_errors_;
 };
 
 }  // namespace murk

@@ -29,6 +29,7 @@ murk_test(controller/attitude_controller_test.cc LIBS murk_controller murk_sim)
 murk_test(scenarios/scenario_test.cc LIBS murk_scenarios)
 murk_test(scenarios/runner_test.cc LIBS murk_scenarios opencv_videoio)
 murk_test(scenarios/identify_test.cc LIBS murk_scenarios)
+murk_test(scenarios/landmark_truth_test.cc LIBS murk_scenarios)
 murk_test(scenarios/figure8_test.cc LIBS murk_scenarios)
 murk_test(scenarios/shop_plan_test.cc LIBS murk_scenarios)
 

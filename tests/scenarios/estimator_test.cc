@@ -30,6 +30,9 @@ TEST(EstimatorScenario, ShortMineFlightAtHalfResolutionStaysWithinItsDriftBound)
   std::printf("distance %.2f m, final error %.3f m (%.2f %%), ATE %.3f m, NEES %.1f, inserted %d visible %d thermal\n",
               e.distance_m, e.final_position_error_m, e.drift_percent, e.ate_rmse_m, e.nees_position_mean,
               e.features_inserted_visible, e.features_inserted_thermal);
+  std::printf("landmarks against their true points: pixel error p50 %.2f visible, %.2f thermal; |ln(rho/true)| p50 %.3f\n",
+              e.landmark_pixel_error_p50_visible, e.landmark_pixel_error_p50_thermal,
+              e.landmark_inverse_depth_error_p50);
   EXPECT_FALSE(e.diverged);
   EXPECT_EQ(e.resets, 0);
   EXPECT_GT(e.distance_m, 8.0);
@@ -37,6 +40,13 @@ TEST(EstimatorScenario, ShortMineFlightAtHalfResolutionStaysWithinItsDriftBound)
   EXPECT_LT(e.final_position_error_m, 0.05 * e.distance_m);  // the drift bound: 5 % of the distance
   EXPECT_TRUE(fs::exists(dir / "estimate.tum"));
   EXPECT_TRUE(fs::exists(dir / "estimator.csv"));
+  EXPECT_TRUE(fs::exists(dir / "landmarks.csv"));
+  // The tracker follows the surface points it was cut from: medians of 0.24
+  // and 1.05 px at half resolution (the scoring's own geometry is tested in
+  // landmark_truth_test).
+  EXPECT_GT(e.landmark_pixel_error_p50_visible, 0.0);
+  EXPECT_LT(e.landmark_pixel_error_p50_visible, 0.5);
+  EXPECT_LT(e.landmark_pixel_error_p50_thermal, 2.0);
   fs::remove_all(dir);
 }
 
