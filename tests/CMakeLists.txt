@@ -37,6 +37,7 @@ murk_test(scenarios/shop_plan_test.cc LIBS murk_scenarios)
 add_test(NAME tools.cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh"
          $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}")
 murk_test(sim/renderer_test.cc LIBS murk_sim mujoco::mujoco opencv_imgcodecs)
+murk_test(sim/render_geometry_test.cc LIBS murk_sim opencv_imgproc)
 murk_test(sim/visible_camera_test.cc LIBS murk_sim)
 murk_test(sim/thermal_camera_test.cc LIBS murk_sim)
 murk_test(sim/obscurants_test.cc LIBS murk_sim)
