@@ -41,6 +41,11 @@ CameraGeometry::CameraGeometry(const CameraIntrinsics& k) : model_(k) {
     throw ConfigError("intrinsics: the distortion needs a " + std::to_string(view_.width) + " x " +
                       std::to_string(view_.height) + " render for a " + std::to_string(W) + " x " +
                       std::to_string(H) + " image (more than 3x): reduce k1, k2");
+  render_normalized_.create(view_.height, view_.width, CV_32FC2);
+  for (int v = 0; v < view_.height; ++v)
+    for (int u = 0; u < view_.width; ++u)
+      render_normalized_.at<cv::Vec2f>(v, u) = cv::Vec2f(static_cast<float>((u - view_.cx) / view_.f_px),
+                                                        static_cast<float>((v - view_.cy) / view_.f_px));
   map_x_.create(H, W, CV_32F);
   map_y_.create(H, W, CV_32F);
   for (int v = 0; v < H; ++v)

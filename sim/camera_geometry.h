@@ -27,6 +27,8 @@ class CameraGeometry {
   const cv::Mat& ray_scale() const { return ray_scale_; }
   /// x_n, y_n per output pixel (CV_32FC2).
   const cv::Mat& normalized() const { return normalized_; }
+  /// x_n, y_n per render pixel: ((u − cx_r)/f, (v − cy_r)/f) (CV_32FC2).
+  const cv::Mat& render_normalized() const { return render_normalized_; }
   const CameraModel& model() const { return model_; }
 
   /// Resamples a render to the camera: bilinear for intensities, nearest for
@@ -37,7 +39,7 @@ class CameraGeometry {
  private:
   CameraModel model_;
   RenderView view_;
-  cv::Mat map_x_, map_y_, ray_scale_, normalized_;
+  cv::Mat map_x_, map_y_, ray_scale_, normalized_, render_normalized_;
 };
 
 }  // namespace murk::sim

@@ -107,7 +107,8 @@ void ThermalCamera::ForceFfc(std::int64_t t_ns) {
   drift_reset_pending_ = true;
 }
 
-cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const Eigen::Isometry3d& T_W_C) const {
+cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const cv::Mat& normalized,
+                              const Eigen::Isometry3d& T_W_C) const {
   const int W = ids.cols, H = ids.rows, n_materials = static_cast<int>(geom_materials_.size());
   auto has_detail = [&](int id) { return id >= 0 && id < n_materials && geom_materials_[id].detail_amplitude_K > 0.0; };
   // World points of the pixels on detailed surfaces.
@@ -117,7 +118,7 @@ cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const 
     for (int u = 0; u < W; ++u) {
       if (!has_detail(ids.at<int>(v, u))) continue;
       any = true;
-      const cv::Vec2f x_n = geometry_.normalized().at<cv::Vec2f>(v, u);
+      const cv::Vec2f x_n = normalized.at<cv::Vec2f>(v, u);
       const Eigen::Vector3f p = (T_W_C * (depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0))).cast<float>();
       p_W.at<cv::Vec3f>(v, u) = {p.x(), p.y(), p.z()};
     }
@@ -168,10 +169,17 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   last_t_ns_ = t_ns;
 
   CameraFrame frame;
-  const cv::Mat ids = geometry_.Nearest(render_ids);
   frame.depth_m = geometry_.Nearest(render_depth_m);
-  frame.dust_label = cv::Mat::zeros(ids.size(), CV_8U);
-  const int W = ids.cols, H = ids.rows;
+  const int W = frame.depth_m.cols, H = frame.depth_m.rows;
+  frame.dust_label = cv::Mat::zeros(H, W, CV_8U);
+  // The emitted radiance is formed on the render's pixel grid and resampled
+  // bilinearly, as the visible image is: a camera pixel integrates its
+  // footprint.  (Taking each camera pixel's geom id from the nearest render
+  // pixel rounded twice and put edges up to half a pixel off the model.)
+  const cv::Mat& ids = render_ids;
+  const cv::Mat& depth = render_depth_m;
+  const cv::Mat& rays = geometry_.render_normalized();
+  const int RW = ids.cols, RH = ids.rows;
 
   // Temperature texture on a coarse grid of world points, band-limited to
   // what the grid can carry: octaves whose lattice is finer than four grid
@@ -179,14 +187,14 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   // upsampling from the camera-fixed grid would alias them into a pattern
   // that moves with the camera.
   constexpr int kStep = 4;
-  const int gw = W / kStep + 2, gh = H / kStep + 2;
+  const int gw = RW / kStep + 2, gh = RH / kStep + 2;
   cv::Mat grid_ids(gh, gw, CV_32S), grid_W(gh, gw, CV_64FC3);
   for (int gy = 0; gy < gh; ++gy)
     for (int gx = 0; gx < gw; ++gx) {
-      const int u = std::min(gx * kStep, W - 1), v = std::min(gy * kStep, H - 1);
+      const int u = std::min(gx * kStep, RW - 1), v = std::min(gy * kStep, RH - 1);
       grid_ids.at<int>(gy, gx) = ids.at<int>(v, u);
-      const cv::Vec2f x_n = geometry_.normalized().at<cv::Vec2f>(v, u);
-      const Eigen::Vector3d q = c.T_W_C * (frame.depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0));
+      const cv::Vec2f x_n = rays.at<cv::Vec2f>(v, u);
+      const Eigen::Vector3d q = c.T_W_C * (depth.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0));
       grid_W.at<cv::Vec3d>(gy, gx) = {q.x(), q.y(), q.z()};
     }
   cv::Mat coarse(gh, gw, CV_32F);
@@ -202,18 +210,18 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
           texture_(Eigen::Vector3d(q[0], q[1], q[2]) / scale, std::clamp(octaves, 0.0, double(kTextureOctaves))) / 0.3);
     }
   const cv::Mat texture = UpsampleGrid(coarse, kStep, ids.size());
-  const cv::Mat detail = Detail(ids, frame.depth_m, c.T_W_C);
+  const cv::Mat detail = Detail(ids, depth, rays, c.T_W_C);
 
   // Radiance per pixel.
   const double L_bg = BandRadiance(p.background_temperature_c);
   const double L_air = BandRadiance(air_temperature_c_);
-  cv::Mat L(H, W, CV_32F);
-  for (int v = 0; v < H; ++v) {
+  cv::Mat L_render(RH, RW, CV_32F);
+  for (int v = 0; v < RH; ++v) {
     const int* id_row = ids.ptr<int>(v);
     const float* tex_row = texture.ptr<float>(v);
     const float* detail_row = detail.ptr<float>(v);
-    float* out = L.ptr<float>(v);
-    for (int u = 0; u < W; ++u) {
+    float* out = L_render.ptr<float>(v);
+    for (int u = 0; u < RW; ++u) {
       const int id = id_row[u];
       if (id < 0 || id >= static_cast<int>(geom_materials_.size())) {
         out[u] = static_cast<float>(L_bg);
@@ -224,6 +232,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
       out[u] = static_cast<float>(m.emissivity * BandRadiance(T) + (1.0 - m.emissivity) * L_bg);
     }
   }
+  cv::Mat L = geometry_.Linear(L_render);
   cv::Mat transmission;
   if (c.fog && c.fog->params().enabled && c.fog->params().lwir_ratio > 0.0) {
     const double beta = c.fog->params().beta_visible_1_m() * c.fog->params().lwir_ratio;

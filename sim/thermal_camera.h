@@ -58,7 +58,8 @@ class ThermalCamera {
  private:
   double Counts(double radiance) const;
   /// n_d of the formula above per pixel (0 off detailed surfaces), unit σ.
-  cv::Mat Detail(const cv::Mat& ids, const cv::Mat& depth_m, const Eigen::Isometry3d& T_W_C) const;
+  cv::Mat Detail(const cv::Mat& ids, const cv::Mat& depth_m, const cv::Mat& normalized,
+                 const Eigen::Isometry3d& T_W_C) const;
 
   ThermalCameraParams params_;
   double air_temperature_c_;

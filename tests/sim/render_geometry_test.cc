@@ -13,6 +13,7 @@
 #include "models/vehicle_spec.h"
 #include "sim/camera_geometry.h"
 #include "sim/renderer.h"
+#include "sim/thermal_camera.h"
 #include "sim/world.h"
 
 namespace murk::sim {
@@ -20,27 +21,21 @@ namespace {
 
 const std::string kRoot = MURK_SOURCE_DIR;
 
-// Mean over the middle rows of (the edge's 50 % crossing − the model's seam), px.
-double SeamOffset(const CameraIntrinsics& k, double y_offset) {
-  WorldParams p;
-  p.environment.path = kRoot + "/tests/data/target_board.xml";
-  p.vehicle.path = kRoot + "/models/vehicles/m100.yaml";
-  p.start_position_m = Eigen::Vector3d(-30, 0, 0);
-  World world(p, LoadVehicleSpec(p.vehicle.path));
-  const CameraGeometry g(k);
-  RenderView view = g.render_view();
+// A camera facing the board's seam from (−3, y, 1) m with a 0.03 rad roll.
+Eigen::Isometry3d FacingSeam(double y_offset) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   Eigen::Matrix3d R;
   R << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // C's x = −W y, y = −W z, z = W x
-  view.T_W_C.linear() = R * Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  view.T_W_C.translation() = Eigen::Vector3d(-3.0, y_offset, 1.0);
-  Renderer renderer(world.model(), view.width, view.height, false);
-  cv::Mat rgb, depth, gray, gray_f;
-  renderer.RenderColor(world.model(), world.data(), view, &rgb, &depth);
-  cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
-  gray.convertTo(gray_f, CV_32F);
-  const cv::Mat image = g.Linear(gray_f);
-  const CameraModel model(k);
-  const Eigen::Isometry3d T_C_W = view.T_W_C.inverse();
+  T.linear() = R * Eigen::AngleAxisd(0.03, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = Eigen::Vector3d(-3.0, y_offset, 1.0);
+  return T;
+}
+
+// Mean over the middle rows of (the edge's 50 % crossing − the model's
+// seam) in `image` (CV_32F, the camera's pixels), px.
+double SeamOffset(const cv::Mat& image, const CameraModel& model, const Eigen::Isometry3d& T_W_C) {
+  const CameraIntrinsics& k = model.intrinsics();
+  const Eigen::Isometry3d T_C_W = T_W_C.inverse();
   double sum = 0;
   int n = 0;
   for (int v = k.height / 4; v < 3 * k.height / 4; ++v) {
@@ -65,15 +60,65 @@ double SeamOffset(const CameraIntrinsics& k, double y_offset) {
   return n ? sum / n : NAN;
 }
 
+World BoardWorld() {
+  WorldParams p;
+  p.environment.path = kRoot + "/tests/data/target_board.xml";
+  p.vehicle.path = kRoot + "/models/vehicles/m100.yaml";
+  p.start_position_m = Eigen::Vector3d(-30, 0, 0);
+  return World(p, LoadVehicleSpec(p.vehicle.path));
+}
+
+const CameraIntrinsics kThermal{640, 512, 765.0, 765.0, 319.5, 255.5, -0.05, 0.0, 0.0, 0.0};
+const CameraIntrinsics kVisible{644, 482, 455.0, 455.0, 321.5, 240.5, -0.08, 0.02, 0.0, 0.0};
+
 TEST(RenderGeometry, TheBoardSeamLiesWhereTheModelProjectsIt) {
-  const CameraIntrinsics thermal{640, 512, 765.0, 765.0, 319.5, 255.5, -0.05, 0.0, 0.0, 0.0};
-  const CameraIntrinsics visible{644, 482, 455.0, 455.0, 321.5, 240.5, -0.08, 0.02, 0.0, 0.0};
-  for (const auto& [name, k] : {std::pair{"thermal", thermal}, std::pair{"visible", visible}})
+  World world = BoardWorld();
+  for (const auto& [name, k] : {std::pair{"thermal", kThermal}, std::pair{"visible", kVisible}})
     for (double y : {0.0, 0.4, -0.6}) {
-      const double offset = SeamOffset(k, y);
+      const CameraGeometry g(k);
+      RenderView view = g.render_view();
+      view.T_W_C = FacingSeam(y);
+      Renderer renderer(world.model(), view.width, view.height, false);
+      cv::Mat rgb, depth, gray, gray_f;
+      renderer.RenderColor(world.model(), world.data(), view, &rgb, &depth);
+      cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
+      gray.convertTo(gray_f, CV_32F);
+      const double offset = SeamOffset(g.Linear(gray_f), g.model(), view.T_W_C);
       std::printf("%s intrinsics, camera at y %+.1f m: seam %+.3f px from the model\n", name, y, offset);
       EXPECT_NEAR(offset, 0.0, 0.15);  // measured: within 0.094 px
     }
+}
+
+// The thermal camera forms its image from a geom-id render: the hot half's
+// edge in the counts must lie where the model projects the seam too.
+TEST(RenderGeometry, TheThermalImageEdgeLiesWhereTheModelProjectsIt) {
+  World world = BoardWorld();
+  ThermalCameraParams tp;
+  tp.intrinsics = kThermal;
+  tp.netd_K = 0;
+  tp.fpn_gain_sigma = tp.fpn_offset_sigma_counts = tp.fpn_column_sigma_counts = 0;
+  tp.drift_counts_per_rt_s = 0;
+  tp.ffc_period_s = 0;
+  ThermalMaterialTable table;
+  table.materials = {{"white_hot", 40.0, 0.95, 0.0, 1.0}, {"black_cold", 20.0, 0.95, 0.0, 1.0}};
+  std::vector<ThermalMaterial> per_geom;
+  for (int g = 0; g < world.geom_count(); ++g) per_geom.push_back(table.Find(world.GeomMaterial(g)));
+  for (double y : {0.0, 0.4, -0.6}) {
+    ThermalCamera camera(tp, 18.0, per_geom, 2);
+    ImagingConditions c;
+    c.T_W_C = FacingSeam(y);
+    RenderView view = camera.geometry().render_view();
+    view.T_W_C = c.T_W_C;
+    Renderer renderer(world.model(), view.width, view.height, false);
+    cv::Mat ids, depth;
+    renderer.RenderGeomIds(world.model(), world.data(), view, &ids, &depth);
+    const Image image = camera.Form(ids, depth, c, 0).image;
+    cv::Mat counts(image.height, image.width, CV_16U, const_cast<std::uint8_t*>(image.data.data())), counts_f;
+    counts.convertTo(counts_f, CV_32F);
+    const double offset = SeamOffset(counts_f, camera.geometry().model(), c.T_W_C);
+    std::printf("thermal image, camera at y %+.1f m: edge %+.3f px from the model\n", y, offset);
+    EXPECT_NEAR(offset, 0.0, 0.15);
+  }
 }
 
 }  // namespace
