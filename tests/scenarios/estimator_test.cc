@@ -41,8 +41,8 @@ TEST(EstimatorScenario, ShortMineFlightAtHalfResolutionStaysWithinItsDriftBound)
   EXPECT_TRUE(fs::exists(dir / "estimate.tum"));
   EXPECT_TRUE(fs::exists(dir / "estimator.csv"));
   EXPECT_TRUE(fs::exists(dir / "landmarks.csv"));
-  // The tracker follows the surface points it was cut from: medians of 0.24
-  // and 1.05 px at half resolution (the scoring's own geometry is tested in
+  // The tracker follows the surface points it was cut from: medians of 0.23
+  // and 1.51 px at half resolution (the scoring's own geometry is tested in
   // landmark_truth_test).
   EXPECT_GT(e.landmark_pixel_error_p50_visible, 0.0);
   EXPECT_LT(e.landmark_pixel_error_p50_visible, 0.5);
