@@ -101,15 +101,8 @@ void EstimatorRun::OnStep(const StepEvents& ev) {
 void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
   for (const auto& r : reports) {
     const estimator::Odometry& o = r.odometry;
-    // Ground truth at the frame's time: linear between the IMU ticks around it.
     std::optional<Eigen::Vector3d> p_true;
-    for (std::size_t k = 1; k < recent_truth_.size() && !p_true; ++k) {
-      const VehicleState& a = recent_truth_[k - 1].truth.state;
-      const VehicleState& b = recent_truth_[k].truth.state;
-      if (a.t_ns <= o.t_ns && o.t_ns <= b.t_ns)
-        p_true = a.p_W_B + (b.p_W_B - a.p_W_B) * (static_cast<double>(o.t_ns - a.t_ns) /
-                                                  static_cast<double>(std::max<std::int64_t>(1, b.t_ns - a.t_ns)));
-    }
+    if (const std::optional<Eigen::Isometry3d> T = TruePoseAt(o.t_ns)) p_true = T->translation();
     double err = NAN, nees = NAN;
     const Eigen::Matrix3d Pp = o.pose_covariance.topLeftCorner<3, 3>();
     if (p_true) {
@@ -135,6 +128,8 @@ void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
   }
 }
 
+// Ground truth at t_ns: position linear, attitude slerped between the IMU
+// ticks around it.
 std::optional<Eigen::Isometry3d> EstimatorRun::TruePoseAt(std::int64_t t_ns) const {
   for (std::size_t k = 1; k < recent_truth_.size(); ++k) {
     const VehicleState& a = recent_truth_[k - 1].truth.state;

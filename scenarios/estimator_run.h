@@ -8,6 +8,7 @@
 // and scores it against ground truth (scenarios/trajectory_metrics.h).
 #pragma once
 
+#include <array>
 #include <cstdio>
 #include <deque>
 #include <filesystem>

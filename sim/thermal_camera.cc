@@ -172,10 +172,8 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   frame.depth_m = geometry_.Nearest(render_depth_m);
   const int W = frame.depth_m.cols, H = frame.depth_m.rows;
   frame.dust_label = cv::Mat::zeros(H, W, CV_8U);
-  // The emitted radiance is formed on the render's pixel grid and resampled
-  // bilinearly, as the visible image is: a camera pixel integrates its
-  // footprint.  (Taking each camera pixel's geom id from the nearest render
-  // pixel rounded twice and put edges up to half a pixel off the model.)
+  // The emitted radiance on the render's pixel grid, resampled bilinearly
+  // as the visible image is (a camera pixel integrates its footprint).
   const cv::Mat& ids = render_ids;
   const cv::Mat& depth = render_depth_m;
   const cv::Mat& rays = geometry_.render_normalized();

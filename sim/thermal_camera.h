@@ -1,7 +1,9 @@
 // Pseudo-thermal (LWIR, 8–14 µm) image formation of a FLIR Tau 2-like
 // radiometric camera, from a geom-id render and depth.
 //
-// Per pixel, with the surface's material (models/thermal_materials.h):
+// Per render pixel, with the surface's material (models/thermal_materials.h),
+// the emitted radiance L below, resampled bilinearly to the camera's pixels
+// (the render rounded to them would put edges up to half a pixel off):
 //   T      = T_material + A_texture·n(p_W / scale)
 //            + A_detail·n_d(p_W / detail_scale, o(s))           (°C)
 //            n_d: 4 octaves, band-limited to o(s) = log2(detail_scale / s) − 1
@@ -57,7 +59,8 @@ class ThermalCamera {
 
  private:
   double Counts(double radiance) const;
-  /// n_d of the formula above per pixel (0 off detailed surfaces), unit σ.
+  /// n_d of the formula above per pixel of `ids` (0 off detailed surfaces),
+  /// unit σ; `normalized` holds those pixels' rays (x_n, y_n).
   cv::Mat Detail(const cv::Mat& ids, const cv::Mat& depth_m, const cv::Mat& normalized,
                  const Eigen::Isometry3d& T_W_C) const;
 
