@@ -10,16 +10,14 @@
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
 
-#include "models/vehicle_spec.h"
 #include "sim/camera_geometry.h"
 #include "sim/renderer.h"
 #include "sim/thermal_camera.h"
 #include "sim/world.h"
+#include "target_board.h"
 
 namespace murk::sim {
 namespace {
-
-const std::string kRoot = MURK_SOURCE_DIR;
 
 // A camera facing the board's seam from (−3, y, 1) m with a 0.03 rad roll.
 Eigen::Isometry3d FacingSeam(double y_offset) {
@@ -60,19 +58,11 @@ double SeamOffset(const cv::Mat& image, const CameraModel& model, const Eigen::I
   return n ? sum / n : NAN;
 }
 
-World BoardWorld() {
-  WorldParams p;
-  p.environment.path = kRoot + "/tests/data/target_board.xml";
-  p.vehicle.path = kRoot + "/models/vehicles/m100.yaml";
-  p.start_position_m = Eigen::Vector3d(-30, 0, 0);
-  return World(p, LoadVehicleSpec(p.vehicle.path));
-}
-
 const CameraIntrinsics kThermal{640, 512, 765.0, 765.0, 319.5, 255.5, -0.05, 0.0, 0.0, 0.0};
 const CameraIntrinsics kVisible{644, 482, 455.0, 455.0, 321.5, 240.5, -0.08, 0.02, 0.0, 0.0};
 
 TEST(RenderGeometry, TheBoardSeamLiesWhereTheModelProjectsIt) {
-  World world = BoardWorld();
+  World world = testing::TargetBoardWorld();
   for (const auto& [name, k] : {std::pair{"thermal", kThermal}, std::pair{"visible", kVisible}})
     for (double y : {0.0, 0.4, -0.6}) {
       const CameraGeometry g(k);
@@ -92,17 +82,9 @@ TEST(RenderGeometry, TheBoardSeamLiesWhereTheModelProjectsIt) {
 // The thermal camera forms its image from a geom-id render: the hot half's
 // edge in the counts must lie where the model projects the seam too.
 TEST(RenderGeometry, TheThermalImageEdgeLiesWhereTheModelProjectsIt) {
-  World world = BoardWorld();
-  ThermalCameraParams tp;
-  tp.intrinsics = kThermal;
-  tp.netd_K = 0;
-  tp.fpn_gain_sigma = tp.fpn_offset_sigma_counts = tp.fpn_column_sigma_counts = 0;
-  tp.drift_counts_per_rt_s = 0;
-  tp.ffc_period_s = 0;
-  ThermalMaterialTable table;
-  table.materials = {{"white_hot", 40.0, 0.95, 0.0, 1.0}, {"black_cold", 20.0, 0.95, 0.0, 1.0}};
-  std::vector<ThermalMaterial> per_geom;
-  for (int g = 0; g < world.geom_count(); ++g) per_geom.push_back(table.Find(world.GeomMaterial(g)));
+  World world = testing::TargetBoardWorld();
+  const ThermalCameraParams tp = testing::NoiselessThermal(kThermal);
+  const std::vector<ThermalMaterial> per_geom = testing::BoardMaterials(world);
   for (double y : {0.0, 0.4, -0.6}) {
     ThermalCamera camera(tp, 18.0, per_geom, 2);
     ImagingConditions c;

@@ -4,23 +4,13 @@
 
 #include <cmath>
 
-#include "models/vehicle_spec.h"
 #include "sim/renderer.h"
 #include "sim/thermal_camera.h"
 #include "sim/world.h"
+#include "target_board.h"
 
 namespace murk::sim {
 namespace {
-
-const std::string kRoot = MURK_SOURCE_DIR;
-
-WorldParams Board() {
-  WorldParams p;
-  p.environment.path = kRoot + "/tests/data/target_board.xml";
-  p.vehicle.path = kRoot + "/models/vehicles/m100.yaml";
-  p.start_position_m = Eigen::Vector3d(-30, 0, 0);
-  return p;
-}
 
 // A camera at (−d, 0, 1) looking along +x at the board.
 Eigen::Isometry3d FacingBoard(double d) {
@@ -61,7 +51,7 @@ cv::Mat AsMat(const Image& image) {
 // Koschmieder: the visible contrast of the board falls as exp(−β·d) (within
 // 10 %), the thermal contrast through the same fog hardly changes.
 TEST(Fog, VisibleContrastFollowsBeerLambertThermalStays) {
-  World world(Board(), LoadVehicleSpec(kRoot + "/models/vehicles/m100.yaml"));
+  World world = testing::TargetBoardWorld();
   FogParams fog_params;
   fog_params.enabled = true;
   fog_params.visibility_m = 20.0;
@@ -70,16 +60,8 @@ TEST(Fog, VisibleContrastFollowsBeerLambertThermalStays) {
   const FogField fog(fog_params, 1);
   const double beta = fog_params.beta_visible_1_m();
 
-  ThermalCameraParams tp;
-  tp.intrinsics = {160, 128, 120, 120, 79.5, 63.5, 0, 0, 0, 0};
-  tp.netd_K = 0;
-  tp.fpn_gain_sigma = tp.fpn_offset_sigma_counts = tp.fpn_column_sigma_counts = 0;
-  tp.drift_counts_per_rt_s = 0;
-  tp.ffc_period_s = 0;
-  ThermalMaterialTable table;
-  table.materials = {{"white_hot", 40.0, 0.95, 0.0, 1.0}, {"black_cold", 20.0, 0.95, 0.0, 1.0}};
-  std::vector<ThermalMaterial> per_geom;
-  for (int g = 0; g < world.geom_count(); ++g) per_geom.push_back(table.Find(world.GeomMaterial(g)));
+  const ThermalCameraParams tp = testing::NoiselessThermal({160, 128, 120, 120, 79.5, 63.5, 0, 0, 0, 0});
+  const std::vector<ThermalMaterial> per_geom = testing::BoardMaterials(world);
 
   Renderer renderer(world.model(), 400, 400, false);
   for (double d : {2.0, 5.0, 10.0}) {
@@ -114,7 +96,7 @@ TEST(Fog, VisibleContrastFollowsBeerLambertThermalStays) {
 }
 
 TEST(VisibleCamera, DarknessGivesADarkNoisyImageAtMaximumGain) {
-  World world(Board(), LoadVehicleSpec(kRoot + "/models/vehicles/m100.yaml"));
+  World world = testing::TargetBoardWorld();
   VisibleCameraParams p;
   p.intrinsics = {160, 120, 120, 120, 79.5, 59.5, 0, 0, 0, 0};
   VisibleCamera cam(p, 3);
