@@ -17,7 +17,6 @@ namespace {
 
 constexpr double kMaxWarpAreaRatio = 4.0;  // a patch's area scale, either way
 
-int CameraOf(const std::string& name) { return name == "thermal" ? 1 : 0; }
 const char* NameOf(int c) { return c == 1 ? "thermal" : "visible"; }
 
 cv::Mat MatOf(const Image& image) {
@@ -33,6 +32,8 @@ bool AllFinite(const FilterState& x) {
 }
 
 }  // namespace
+
+int CameraOf(const std::string& name) { return name == "thermal" ? 1 : 0; }
 
 bool ProjectLandmark(const CameraModel& model, const LandmarkState& l, Eigen::Vector2d* uv,
                      Eigen::Matrix2d* d_uv_d_mu) {

@@ -265,6 +265,10 @@ class Ekf {
   bool diverged_{false};
 };
 
+/// The index of camera `name` ("visible" 0, "thermal" 1) in the state and
+/// in every per-camera array.
+int CameraOf(const std::string& name);
+
 /// The pixel of a landmark in its camera, u = π(μ), and ∂u/∂δμ = ∂π/∂p·(−[μ]×·N);
 /// false when it does not project into the image.
 bool ProjectLandmark(const CameraModel& model, const LandmarkState& l, Eigen::Vector2d* uv,

@@ -74,8 +74,9 @@ void EstimatorRun::OnStep(const StepEvents& ev) {
   for (const auto& f : ev.frames) ekf_.AddImage(f.image);
   cpu_ms_ += ThreadCpuMs() - cpu0;
   for (const auto& f : ev.frames) {
-    pending_frames_.push_back(f);
-    if (pending_frames_.size() > kMaxPendingFrames) pending_frames_.pop_front();  // a filter that reports nothing
+    const int c = estimator::CameraOf(f.image.camera);
+    pending_depths_.push_back({c, f.image.t_ns - ToNanoseconds(time_offsets_s_[static_cast<std::size_t>(c)]), f.depth_m});
+    if (pending_depths_.size() > kMaxPendingFrames) pending_depths_.pop_front();  // a filter that reports nothing
   }
   if (ev.groundtruth) {
     const VehicleState& s = ev.groundtruth->truth.state;
@@ -147,13 +148,10 @@ std::optional<Eigen::Isometry3d> EstimatorRun::TruePoseAt(std::int64_t t_ns) con
 void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
   // The filter reports frames in exposure order: the report's frame is the
   // pending one of its camera at its exposure time, and older ones never come.
-  const int c = r.camera == "visible" ? 0 : 1;
-  auto exposure = [&](const sim::CameraFrame& f) {
-    return f.image.t_ns - ToNanoseconds(time_offsets_s_[f.image.camera == "visible" ? 0 : 1]);
-  };
+  const int c = estimator::CameraOf(r.camera);
   const std::optional<Eigen::Isometry3d> T_W_B = TruePoseAt(r.odometry.t_ns);
-  for (auto f = pending_frames_.begin(); f != pending_frames_.end(); ++f) {
-    if (f->image.camera != r.camera || exposure(*f) != r.odometry.t_ns) continue;
+  for (auto f = pending_depths_.begin(); f != pending_depths_.end(); ++f) {
+    if (f->camera != c || f->exposure_ns != r.odometry.t_ns) continue;
     if (T_W_B && !f->depth_m.empty()) {
       const Eigen::Isometry3d T_W_C = *T_W_B * T_B_C_[static_cast<std::size_t>(c)];
       for (const LandmarkTruthRow& row :
@@ -165,10 +163,10 @@ void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
         if (row.rho > 0.0) inverse_depth_errors_.push_back(std::abs(std::log(row.rho / row.true_rho)));
       }
     }
-    pending_frames_.erase(f);
+    pending_depths_.erase(f);
     break;
   }
-  while (!pending_frames_.empty() && exposure(pending_frames_.front()) < r.odometry.t_ns) pending_frames_.pop_front();
+  while (!pending_depths_.empty() && pending_depths_.front().exposure_ns < r.odometry.t_ns) pending_depths_.pop_front();
 }
 
 EstimatorMetrics EstimatorRun::Finish() {

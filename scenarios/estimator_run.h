@@ -79,8 +79,14 @@ class EstimatorRun {
   double distance_m_{0.0};
   double dopt_last_{0.0};
   VehicleState last_truth_;
-  // Frames given to the filter and not yet scored (it queues them).
-  std::deque<sim::CameraFrame> pending_frames_;
+  // The rendered depth of frames given to the filter and not yet scored
+  // (it queues them), by camera and exposure time.
+  struct PendingDepth {
+    int camera;
+    std::int64_t exposure_ns;
+    cv::Mat depth_m;
+  };
+  std::deque<PendingDepth> pending_depths_;
   std::array<Eigen::Isometry3d, estimator::kCameras> T_B_C_;
   std::array<double, estimator::kCameras> time_offsets_s_;
   LandmarkTruth landmark_truth_;
