@@ -116,6 +116,30 @@ void Ekf::ResetCovariance() {
   }
 }
 
+void Ekf::SetStaticTiltAndBiasCovariance() {
+  // The bias across g_up cannot be told from a tilt: f̄ fixes
+  // R̂ᵀ·[g_up]×·δθ + δb_a = n̄ (to first order, with δθ the world-frame
+  // attitude error and R̂ = R_W_B).  In world axes β = R̂·δb_a: β_x, β_y keep
+  // the bias prior σ_b and tilt the estimate with them, δθ_x = −β_y/g,
+  // δθ_y = β_x/g; β_z, the bias along g_up, is known to the mean's noise
+  // σ_n = σ_a/√T.  δθ_z, the yaw, keeps its own prior.
+  const double g = kGravity_m_s2;
+  const double sb = params_.initial_accel_bias_sigma;
+  const double sn = imu_.accel_noise_density_m_s2_rthz / std::sqrt(params_.init_duration_s);
+  const Eigen::Matrix3d P_beta = Eigen::Vector3d(sb * sb, sb * sb, sn * sn).asDiagonal();
+  Eigen::Matrix3d P_theta = Eigen::Vector3d(sb * sb + sn * sn, sb * sb + sn * sn, 0.0).asDiagonal();
+  P_theta /= g * g;
+  P_theta(2, 2) = params_.initial_yaw_sigma * params_.initial_yaw_sigma;
+  Eigen::Matrix3d P_theta_beta = Eigen::Matrix3d::Zero();
+  P_theta_beta(0, 1) = -sb * sb / g;
+  P_theta_beta(1, 0) = sb * sb / g;
+  const Eigen::Matrix3d R = x_.q_W_B.toRotationMatrix();
+  P_.block<3, 3>(kTheta, kTheta) = P_theta;
+  P_.block<3, 3>(kBa, kBa) = R.transpose() * P_beta * R;
+  P_.block<3, 3>(kTheta, kBa) = P_theta_beta * R;
+  P_.block<3, 3>(kBa, kTheta) = (P_theta_beta * R).transpose();
+}
+
 void Ekf::Initialize(std::int64_t t_ns) {
   Eigen::Vector3d f = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
   for (const auto& s : init_samples_) {
@@ -124,7 +148,9 @@ void Ekf::Initialize(std::int64_t t_ns) {
   }
   f /= static_cast<double>(init_samples_.size());
   w /= static_cast<double>(init_samples_.size());
-  // At rest f_B = R_W_Bᵀ·(0, 0, g): roll and pitch from its direction, yaw given.
+  // At rest f̄ = R_W_Bᵀ·g_up + b_a (+ the mean's noise), g_up = (0, 0, g):
+  // roll and pitch from f̄'s direction, the bias along it from its length
+  // (g is known), yaw given.
   const Eigen::Vector3d n = f.normalized();
   const double roll = std::atan2(n.y(), n.z());
   const double pitch = std::atan2(-n.x(), std::hypot(n.y(), n.z()));
@@ -133,8 +159,9 @@ void Ekf::Initialize(std::int64_t t_ns) {
   x_.p_W = start_p_W_;
   x_.v_W.setZero();
   x_.b_g = w;
-  x_.b_a.setZero();
+  x_.b_a = (f.norm() - kGravity_m_s2) * n;
   ResetCovariance();
+  SetStaticTiltAndBiasCovariance();
   t_ns_ = t_ns;
   initialized_ = true;
   last_established_ns_ = t_ns;

@@ -105,7 +105,7 @@ struct EkfParams {
   int min_established_landmarks{2};
   double max_unestablished_s{1.0};
   EkfCameraParams visible;
-  EkfCameraParams thermal{16.0, 12.0, 15.0, 0.1, 2.0, 24.0, 0.5, true};
+  EkfCameraParams thermal{32.0, 12.0, 15.0, 0.1, 2.0, 24.0, 0.5, true};
 
   template <class V>
   void Visit(V& v) {
@@ -236,6 +236,9 @@ class Ekf {
   void DropCamera(int camera, std::int64_t t_ns, const std::string& why);
   void CheckHealth(std::int64_t t_ns);
   void ResetCovariance();
+  /// After a static start: the tilt and accelerometer-bias covariance that
+  /// the mean specific force leaves (correlated, see ekf.cc).
+  void SetStaticTiltAndBiasCovariance();
   void Log(std::int64_t t_ns, const std::string& text);
 
   EkfParams params_;

@@ -7,11 +7,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "estimator/so3.h"
+#include "jacobian_check.h"
 
 namespace murk::estimator {
 namespace {
@@ -175,6 +177,75 @@ TEST_P(EkfSyntheticWall, TracksAFlightInFrontOfATexturedWall) {
 
 INSTANTIATE_TEST_SUITE_P(Cameras, EkfSyntheticWall, ::testing::Values(false, true),
                          [](const ::testing::TestParamInfo<bool>& p) { return p.param ? "Thermal" : "Visible"; });
+
+// A static start: the mean specific force f̄ = R_W_Bᵀ·g_up + b_a fixes the
+// tilt only together with the accelerometer bias across g_up.  The prior
+// must say so: the specific force it predicts, f(δ) = f̂ + R̂ᵀ·[g_up]×·δθ +
+// δb_a (checked against finite differences), is known to the mean's noise
+// σ_a/√T although the tilt alone is uncertain by σ_b/g, and the true start
+// lies inside it.
+TEST(EkfStaticStart, TiltAndAccelerometerBiasAreCorrelatedAsTheRestingSpecificForceDemands) {
+  CameraRig rig;
+  rig.thermal.enabled = false;
+  ImuNoiseParams imu;
+  EntropyMaskConfig mask;
+  const EkfParams params;
+  const Eigen::Vector3d p0(0.0, 0.0, 0.3);
+  Ekf ekf(params, rig, imu, mask, CornerParams{}, p0, 0.0);
+  const Eigen::Matrix3d R_true =
+      (Eigen::AngleAxisd(0.0, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.05, Eigen::Vector3d::UnitY()) *
+       Eigen::AngleAxisd(0.08, Eigen::Vector3d::UnitX()))
+          .toRotationMatrix();
+  const Eigen::Vector3d b_true(0.015, -0.012, 0.02);
+  const Eigen::Vector3d g_up(0.0, 0.0, kGravity_m_s2);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> n(0.0, 1.0);
+  const double dt = 1.0 / imu.rate_hz;
+  for (int i = 0; !ekf.initialized(); ++i) {
+    ImuSample m;
+    m.t_ns = ToNanoseconds(i * dt);
+    m.f_B = R_true.transpose() * g_up + b_true;
+    for (int j = 0; j < 3; ++j) {
+      m.f_B(j) += imu.accel_noise_density_m_s2_rthz / std::sqrt(dt) * n(rng);
+      m.omega_B(j) = imu.gyro_noise_density_rad_s_rthz / std::sqrt(dt) * n(rng);
+    }
+    ekf.AddImu(m);
+  }
+  const FilterState& x = ekf.state();
+  const Eigen::MatrixXd& P = ekf.covariance();
+  const Eigen::Matrix3d R_hat = x.q_W_B.toRotationMatrix();
+  const Eigen::Vector3d f_hat = R_hat.transpose() * g_up + x.b_a;
+  EXPECT_NEAR((f_hat - (R_true.transpose() * g_up + b_true)).norm(), 0.0, 0.005) << "the estimate explains f̄";
+
+  // J over (δθ, δb_a), the error coordinates kTheta..kTheta+2 and kBa..kBa+2.
+  Eigen::Matrix<double, 3, 6> J;
+  J << R_hat.transpose() * Skew(g_up), Eigen::Matrix3d::Identity();
+  testing::ExpectJacobianMatchesFiniteDifference(
+      "specific force at rest",
+      [&](const Eigen::VectorXd& d) {
+        Eigen::VectorXd dx = Eigen::VectorXd::Zero(P.rows());
+        dx.segment<3>(kTheta) = d.head<3>();
+        dx.segment<3>(kBa) = d.tail<3>();
+        const FilterState y = BoxPlus(x, dx);
+        return Eigen::VectorXd(y.q_W_B.toRotationMatrix().transpose() * g_up + y.b_a - f_hat);
+      },
+      J);
+  Eigen::Matrix<double, 6, 6> P6;
+  P6 << P.block<3, 3>(kTheta, kTheta), P.block<3, 3>(kTheta, kBa), P.block<3, 3>(kBa, kTheta), P.block<3, 3>(kBa, kBa);
+  const double sigma_f = std::sqrt((J * P6 * J.transpose()).diagonal().maxCoeff());
+  const double sigma_n = imu.accel_noise_density_m_s2_rthz / std::sqrt(params.init_duration_s);
+  const double sigma_tilt = std::sqrt(P(kTheta, kTheta));
+  std::printf("predicted specific force sigma %.4f m/s² (mean's noise %.4f), tilt sigma %.2f mrad\n", sigma_f, sigma_n,
+              1e3 * sigma_tilt);
+  EXPECT_LE(sigma_f, 2.0 * sigma_n);
+  EXPECT_GE(sigma_tilt * kGravity_m_s2, 0.9 * params.initial_accel_bias_sigma);
+
+  Eigen::Matrix<double, 6, 1> e;
+  e << LogQ(Eigen::Quaterniond(R_true * R_hat.transpose())), b_true - x.b_a;
+  const double d2 = e.dot(P6.ldlt().solve(e));
+  std::printf("true start: %.2f mrad tilt error, Mahalanobis² %.2f\n", 1e3 * e.head<2>().norm(), d2);
+  EXPECT_LE(d2, 16.8) << "χ²(6) at 99 %";
+}
 
 }  // namespace
 }  // namespace murk::estimator

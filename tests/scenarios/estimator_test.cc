@@ -1,10 +1,17 @@
-// The filter on a short simulated flight, in CI: the mine drift with dust,
-// both cameras at half resolution, take-off and the first 10 m (22 s).  Dead
-// reckoning on the IMU alone drifts by metres in that time; the bound is 5 %.  Guards the whole chain (renderer → cameras → mask → filter →
-// metrics), not only the filter on synthetic images.
+// The filter on short simulated flights, in CI: the mine drift with dust,
+// both cameras at half resolution, take-off and the first 10 m (22 s), on
+// three seeds (each draws its own IMU biases, noise, dust and thermal
+// fixed pattern).  Dead reckoning on the IMU alone drifts by metres in that
+// time; the bound is 5 % per flight.  Guards the whole chain (renderer →
+// cameras → mask → filter → metrics), not only the filter on synthetic
+// images, and the filter's consistency: the average position NEES over the
+// flights (ANEES, Bar-Shalom et al. 2001, §5.4) must lie in [1, 6] (3, the
+// dimension, is ideal).  One flight's time-mean NEES is a single draw of a
+// slowly varying random walk and spreads too widely to judge a filter by.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <string>
 
 #include "scenarios/runner.h"
 
@@ -13,40 +20,50 @@ namespace {
 
 namespace fs = std::filesystem;
 
-TEST(EstimatorScenario, ShortMineFlightAtHalfResolutionStaysWithinItsDriftBound) {
+TEST(EstimatorScenario, ShortMineFlightsStayWithinTheirDriftBoundAndTheFilterIsConsistent) {
   const fs::path dir = fs::temp_directory_path() / "murk_estimator_scenario_test";
-  fs::remove_all(dir);
-  const Scenario s = LoadScenario(
-      std::string(MURK_SOURCE_DIR) + "/scenarios/mine_dust.yaml",
-      {"duration_s=22", "output.frames_every_s=0",
-       "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, "
-       "k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}",
-       "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, "
-       "k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"});
-  const RunMetrics m = RunScenario(s, dir.string());
-  ASSERT_EQ(m.status, "ok");
-  ASSERT_TRUE(m.estimator.has_value());
-  const EstimatorMetrics& e = *m.estimator;
-  std::printf("distance %.2f m, final error %.3f m (%.2f %%), ATE %.3f m, NEES %.1f, inserted %d visible %d thermal\n",
-              e.distance_m, e.final_position_error_m, e.drift_percent, e.ate_rmse_m, e.nees_position_mean,
-              e.features_inserted_visible, e.features_inserted_thermal);
-  std::printf("landmarks against their true points: pixel error p50 %.2f visible, %.2f thermal; |ln(rho/true)| p50 %.3f\n",
-              e.landmark_pixel_error_p50_visible, e.landmark_pixel_error_p50_thermal,
-              e.landmark_inverse_depth_error_p50);
-  EXPECT_FALSE(e.diverged);
-  EXPECT_EQ(e.resets, 0);
-  EXPECT_GT(e.distance_m, 8.0);
-  EXPECT_GT(e.features_inserted_thermal, 25);
-  EXPECT_LT(e.final_position_error_m, 0.05 * e.distance_m);  // the drift bound: 5 % of the distance
-  EXPECT_TRUE(fs::exists(dir / "estimate.tum"));
-  EXPECT_TRUE(fs::exists(dir / "estimator.csv"));
-  EXPECT_TRUE(fs::exists(dir / "landmarks.csv"));
-  // The tracker follows the surface points it was cut from: medians of 0.23
-  // and 1.51 px at half resolution (the scoring's own geometry is tested in
-  // landmark_truth_test).
-  EXPECT_GT(e.landmark_pixel_error_p50_visible, 0.0);
-  EXPECT_LT(e.landmark_pixel_error_p50_visible, 0.5);
-  EXPECT_LT(e.landmark_pixel_error_p50_thermal, 2.0);
+  double nees_sum = 0.0;
+  const int seeds[] = {1, 2, 3};
+  for (const int seed : seeds) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    fs::remove_all(dir);
+    const Scenario s = LoadScenario(
+        std::string(MURK_SOURCE_DIR) + "/scenarios/mine_dust.yaml",
+        {"seed=" + std::to_string(seed), "duration_s=22", "output.frames_every_s=0",
+         "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, "
+         "k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}",
+         "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, "
+         "k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"});
+    const RunMetrics m = RunScenario(s, dir.string());
+    ASSERT_EQ(m.status, "ok");
+    ASSERT_TRUE(m.estimator.has_value());
+    const EstimatorMetrics& e = *m.estimator;
+    std::printf("seed %d: distance %.2f m, final error %.3f m (%.2f %%), ATE %.3f m, NEES %.1f, inserted %d visible %d thermal\n",
+                seed, e.distance_m, e.final_position_error_m, e.drift_percent, e.ate_rmse_m, e.nees_position_mean,
+                e.features_inserted_visible, e.features_inserted_thermal);
+    std::printf("seed %d: landmarks against their true points: pixel error p50 %.2f visible, %.2f thermal; "
+                "|ln(rho/true)| p50 %.3f\n",
+                seed, e.landmark_pixel_error_p50_visible, e.landmark_pixel_error_p50_thermal,
+                e.landmark_inverse_depth_error_p50);
+    EXPECT_FALSE(e.diverged);
+    EXPECT_EQ(e.resets, 0);
+    EXPECT_GT(e.distance_m, 8.0);
+    EXPECT_GT(e.features_inserted_thermal, 25);
+    EXPECT_LT(e.final_position_error_m, 0.05 * e.distance_m);  // the drift bound: 5 % of the distance
+    EXPECT_TRUE(fs::exists(dir / "estimate.tum"));
+    EXPECT_TRUE(fs::exists(dir / "estimator.csv"));
+    EXPECT_TRUE(fs::exists(dir / "landmarks.csv"));
+    // The tracker follows the surface points it was cut from (the scoring's
+    // own geometry is tested in landmark_truth_test).
+    EXPECT_GT(e.landmark_pixel_error_p50_visible, 0.0);
+    EXPECT_LT(e.landmark_pixel_error_p50_visible, 0.5);
+    EXPECT_LT(e.landmark_pixel_error_p50_thermal, 2.0);
+    nees_sum += e.nees_position_mean;
+  }
+  const double anees = nees_sum / std::size(seeds);
+  std::printf("average position NEES over %zu flights: %.2f\n", std::size(seeds), anees);
+  EXPECT_GE(anees, 1.0);
+  EXPECT_LE(anees, 6.0);
   fs::remove_all(dir);
 }
 
