@@ -1,6 +1,6 @@
 // The `murk` program: parse, build, loop, write.
 //
-//   murk run SCENARIO [--out DIR] [--seed N] [--set key=value]...
+//   murk run SCENARIO [--out DIR] [--seed N | --seeds LIST] [--set key=value]...
 //   murk bench physics|control [--scenario FILE] [--json FILE]
 //   murk identify [--vehicle FILE] [--amplitude RAD]
 //
@@ -19,6 +19,7 @@
 #include <fcntl.h>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,7 @@
 #include "scenarios/identify.h"
 #include "scenarios/runner.h"
 #include "scenarios/scenario.h"
+#include "scenarios/seed_batch.h"
 #include "sim/mujoco_error.h"
 #include "tools/bench.h"
 #include "tools/mask_command.h"
@@ -34,7 +36,7 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: murk run SCENARIO [--out DIR] [--seed N] [--set key=value]...\n"
+    "usage: murk run SCENARIO [--out DIR] [--seed N | --seeds 1-5] [--set key=value]...\n"
     "       murk render SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
     "       murk mask SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
     "       murk bench physics|control|render|mask [--scenario FILE] [--json FILE]\n"
@@ -104,6 +106,8 @@ struct ScenarioArgs {
   std::string scenario_file, out_dir;
   std::vector<std::string> overrides;
   double time_s{-1.0};
+  std::optional<std::string> seeds;  // run only: --seeds LIST
+  bool seed_given{false};
 };
 
 ScenarioArgs ParseScenarioArgs(const std::vector<std::string>& args, bool with_time) {
@@ -123,6 +127,9 @@ ScenarioArgs ParseScenarioArgs(const std::vector<std::string>& args, bool with_t
       out_dir = TakeValue(args, i);
     } else if (a == "--seed") {
       overrides.push_back("seed=" + TakeValue(args, i));
+      r.seed_given = true;
+    } else if (!with_time && a == "--seeds") {
+      r.seeds = TakeValue(args, i);
     } else if (a == "--set") {
       overrides.push_back(TakeValue(args, i));
     } else if (a.rfind("--", 0) == 0) {
@@ -146,8 +153,51 @@ int Snapshot(const std::vector<std::string>& args,
   return command(murk::LoadScenario(a.scenario_file, a.overrides), a.time_s, a.out_dir);
 }
 
+// The filter's scores of one run, when it ran.
+void PrintEstimator(const murk::RunMetrics& m) {
+  if (!m.estimator) return;
+  const murk::EstimatorMetrics& e = *m.estimator;
+  std::printf("  drift_percent     %.2f\n  ate_rmse_m        %.3f\n  nees_position     %.1f\n"
+              "  diverged          %s\n",
+              e.drift_percent, e.ate_rmse_m, e.nees_position_mean, e.diverged ? "yes" : "no");
+}
+
+// --seeds: the batch of scenarios/seed_batch.h, a line per seed and the summary.
+int RunSeeds(const ScenarioArgs& a) {
+  if (a.seed_given) throw UsageError("--seed and --seeds exclude each other");
+  const std::vector<std::uint64_t> seeds = murk::ParseSeedList(*a.seeds);
+  const std::string name = murk::LoadScenario(a.scenario_file, a.overrides).params.name;
+  const std::string out_dir = a.out_dir.empty() ? DefaultOutDir(name) : a.out_dir;
+  std::vector<murk::SeedRun> runs;
+  {
+    ProgressLine progress;
+    runs = murk::RunSeeds(
+        a.scenario_file, a.overrides, seeds, out_dir,
+        [&](std::size_t i, double t, double end) { progress(static_cast<double>(i) * end + t, seeds.size() * end); },
+        WriteReport);
+  }
+  std::printf("%s/seeds.json\n  seed  status  drift %%   ATE m   NEES  diverged\n", out_dir.c_str());
+  for (const murk::SeedRun& r : runs) {
+    if (r.metrics.estimator) {
+      const murk::EstimatorMetrics& e = *r.metrics.estimator;
+      std::printf("  %4llu  %-6s  %7.2f  %6.3f  %5.1f  %s\n", static_cast<unsigned long long>(r.seed),
+                  r.metrics.status.c_str(), e.drift_percent, e.ate_rmse_m, e.nees_position_mean,
+                  e.diverged ? "yes" : "no");
+    } else {
+      std::printf("  %4llu  %s\n", static_cast<unsigned long long>(r.seed), r.metrics.status.c_str());
+    }
+  }
+  const murk::SeedSummary s = murk::SummarizeSeeds(runs);
+  if (s.drift_percent_median)
+    std::printf("  median drift %.2f %% (max %.2f), median ATE %.3f m, average NEES %.2f, %d of %d diverged\n",
+                *s.drift_percent_median, *s.drift_percent_max, *s.ate_rmse_m_median, *s.nees_position_average,
+                s.diverged_runs, s.runs);
+  return s.failed_runs == 0 ? 0 : 1;
+}
+
 int Run(const std::vector<std::string>& args) {
   const ScenarioArgs a = ParseScenarioArgs(args, false);
+  if (a.seeds) return RunSeeds(a);
   const murk::Scenario scenario = murk::LoadScenario(a.scenario_file, a.overrides);
   std::string out_dir = a.out_dir.empty() ? DefaultOutDir(scenario.params.name) : a.out_dir;
   murk::RunMetrics m;
@@ -161,6 +211,7 @@ int Run(const std::vector<std::string>& args) {
               "  sim_duration_s    %.1f\n  real_time_factor  %.1f\n",
               m.tracking_rmse_m, m.max_tilt_deg, m.landed ? "yes" : "no", m.sim_duration_s,
               m.real_time_factor);
+  PrintEstimator(m);
   return m.status == "ok" ? 0 : 1;
 }
 

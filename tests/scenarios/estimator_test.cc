@@ -12,8 +12,9 @@
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
-#include "scenarios/runner.h"
+#include "scenarios/seed_batch.h"
 
 namespace murk {
 namespace {
@@ -22,26 +23,25 @@ namespace fs = std::filesystem;
 
 TEST(EstimatorScenario, ShortMineFlightsStayWithinTheirDriftBoundAndTheFilterIsConsistent) {
   const fs::path dir = fs::temp_directory_path() / "murk_estimator_scenario_test";
-  double nees_sum = 0.0;
-  const int seeds[] = {1, 2, 3};
-  for (const int seed : seeds) {
-    SCOPED_TRACE("seed " + std::to_string(seed));
-    fs::remove_all(dir);
-    const Scenario s = LoadScenario(
-        std::string(MURK_SOURCE_DIR) + "/scenarios/mine_dust.yaml",
-        {"seed=" + std::to_string(seed), "duration_s=22", "output.frames_every_s=0",
-         "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, "
-         "k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}",
-         "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, "
-         "k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"});
-    const RunMetrics m = RunScenario(s, dir.string());
-    ASSERT_EQ(m.status, "ok");
-    ASSERT_TRUE(m.estimator.has_value());
-    const EstimatorMetrics& e = *m.estimator;
-    std::printf("seed %d: distance %.2f m, final error %.3f m (%.2f %%), ATE %.3f m, NEES %.1f, inserted %d visible %d thermal\n",
+  fs::remove_all(dir);
+  const std::vector<SeedRun> runs = RunSeeds(
+      std::string(MURK_SOURCE_DIR) + "/scenarios/mine_dust.yaml",
+      {"duration_s=22", "output.frames_every_s=0",
+       "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, "
+       "k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}",
+       "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, "
+       "k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"},
+      {1, 2, 3}, dir.string());
+  for (const SeedRun& r : runs) {
+    SCOPED_TRACE("seed " + std::to_string(r.seed));
+    ASSERT_EQ(r.metrics.status, "ok");
+    ASSERT_TRUE(r.metrics.estimator.has_value());
+    const EstimatorMetrics& e = *r.metrics.estimator;
+    const unsigned long long seed = r.seed;
+    std::printf("seed %llu: distance %.2f m, final error %.3f m (%.2f %%), ATE %.3f m, NEES %.1f, inserted %d visible %d thermal\n",
                 seed, e.distance_m, e.final_position_error_m, e.drift_percent, e.ate_rmse_m, e.nees_position_mean,
                 e.features_inserted_visible, e.features_inserted_thermal);
-    std::printf("seed %d: landmarks against their true points: pixel error p50 %.2f visible, %.2f thermal; "
+    std::printf("seed %llu: landmarks against their true points: pixel error p50 %.2f visible, %.2f thermal; "
                 "|ln(rho/true)| p50 %.3f\n",
                 seed, e.landmark_pixel_error_p50_visible, e.landmark_pixel_error_p50_thermal,
                 e.landmark_inverse_depth_error_p50);
@@ -50,20 +50,21 @@ TEST(EstimatorScenario, ShortMineFlightsStayWithinTheirDriftBoundAndTheFilterIsC
     EXPECT_GT(e.distance_m, 8.0);
     EXPECT_GT(e.features_inserted_thermal, 25);
     EXPECT_LT(e.final_position_error_m, 0.05 * e.distance_m);  // the drift bound: 5 % of the distance
-    EXPECT_TRUE(fs::exists(dir / "estimate.tum"));
-    EXPECT_TRUE(fs::exists(dir / "estimator.csv"));
-    EXPECT_TRUE(fs::exists(dir / "landmarks.csv"));
+    const fs::path run = dir / ("seed-" + std::to_string(r.seed));
+    EXPECT_TRUE(fs::exists(run / "estimate.tum"));
+    EXPECT_TRUE(fs::exists(run / "estimator.csv"));
+    EXPECT_TRUE(fs::exists(run / "landmarks.csv"));
     // The tracker follows the surface points it was cut from (the scoring's
     // own geometry is tested in landmark_truth_test).
     EXPECT_GT(e.landmark_pixel_error_p50_visible, 0.0);
     EXPECT_LT(e.landmark_pixel_error_p50_visible, 0.5);
     EXPECT_LT(e.landmark_pixel_error_p50_thermal, 2.0);
-    nees_sum += e.nees_position_mean;
   }
-  const double anees = nees_sum / std::size(seeds);
-  std::printf("average position NEES over %zu flights: %.2f\n", std::size(seeds), anees);
-  EXPECT_GE(anees, 1.0);
-  EXPECT_LE(anees, 6.0);
+  const SeedSummary s = SummarizeSeeds(runs);
+  ASSERT_TRUE(s.nees_position_average.has_value());
+  std::printf("average position NEES over %d flights: %.2f\n", s.runs, *s.nees_position_average);
+  EXPECT_GE(*s.nees_position_average, 1.0);
+  EXPECT_LE(*s.nees_position_average, 6.0);
   fs::remove_all(dir);
 }
 
