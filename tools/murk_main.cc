@@ -163,7 +163,7 @@ void PrintEstimator(const murk::RunMetrics& m) {
 }
 
 // --seeds: the batch of scenarios/seed_batch.h, a line per seed and the summary.
-int RunSeeds(const ScenarioArgs& a) {
+int RunBatch(const ScenarioArgs& a) {
   if (a.seed_given) throw UsageError("--seed and --seeds exclude each other");
   const std::vector<std::uint64_t> seeds = murk::ParseSeedList(*a.seeds);
   const std::string name = murk::LoadScenario(a.scenario_file, a.overrides).params.name;
@@ -197,7 +197,7 @@ int RunSeeds(const ScenarioArgs& a) {
 
 int Run(const std::vector<std::string>& args) {
   const ScenarioArgs a = ParseScenarioArgs(args, false);
-  if (a.seeds) return RunSeeds(a);
+  if (a.seeds) return RunBatch(a);
   const murk::Scenario scenario = murk::LoadScenario(a.scenario_file, a.overrides);
   std::string out_dir = a.out_dir.empty() ? DefaultOutDir(scenario.params.name) : a.out_dir;
   murk::RunMetrics m;
