@@ -110,14 +110,7 @@ std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vecto
   j["seeds"] = nlohmann::ordered_json::array();
   for (const SeedRun& r : runs) {
     nlohmann::ordered_json row = {{"seed", r.seed}, {"status", r.metrics.status}};
-    if (r.metrics.estimator) {
-      const EstimatorMetrics& e = *r.metrics.estimator;
-      row.update({{"drift_percent", e.drift_percent},
-                  {"ate_rmse_m", e.ate_rmse_m},
-                  {"nees_position_mean", e.nees_position_mean},
-                  {"diverged", e.diverged},
-                  {"resets", e.resets}});
-    }
+    if (r.metrics.estimator) row.update(r.metrics.estimator->ToJson());  // as in its metrics.json
     j["seeds"].push_back(row);
   }
   j["summary"] = SummarizeSeeds(runs).ToJson();

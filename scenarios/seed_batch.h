@@ -3,8 +3,8 @@
 // flight is one draw: a filter's consistency, or what a parameter does to
 // the drift, is judged over seeds (`murk run SCENARIO --seeds 1-5`).
 //   <out>/seed-<S>/   each run's bundle (scenarios/runner.h)
-//   <out>/seeds.json  per seed its status and estimator scores, and over
-//                     the seeds the summary below
+//   <out>/seeds.json  per seed its status and the filter's scores (as in its
+//                     metrics.json), and over the seeds the summary below
 // The batch is written into "<out>.partial-<pid>" and renamed to <out> when
 // every run has ended, as a single run is.
 #pragma once

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,10 @@ TEST(EstimatorScenario, ShortMineFlightsStayWithinTheirDriftBoundAndTheFilterIsC
   std::printf("average position NEES over %d flights: %.2f\n", s.runs, *s.nees_position_average);
   EXPECT_GE(*s.nees_position_average, 1.0);
   EXPECT_LE(*s.nees_position_average, 6.0);
+  std::ifstream in(dir / "seeds.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_DOUBLE_EQ(j["summary"]["nees_position_average"].get<double>(), *s.nees_position_average);
+  EXPECT_DOUBLE_EQ(j["seeds"][2]["drift_percent"].get<double>(), runs[2].metrics.estimator->drift_percent);
   fs::remove_all(dir);
 }
 
