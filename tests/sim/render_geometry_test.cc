@@ -1,9 +1,10 @@
 // The rendered colour image agrees with the camera model: the seam of the
 // target board (x = 0, y = 0), seen with a slight roll so that it crosses
 // the pixel columns at every phase, lies where the model projects it
-// (render through CameraGeometry::Linear, 50 % crossing of the edge).  The
-// thermal image, formed per camera pixel from the nearest render pixel's
-// geom id, does not pass this yet (docs/estimator.md, known limits).
+// (render through CameraGeometry::Linear, 50 % crossing of the edge), and so
+// does the thermal image, whose radiance is formed on the render grid and
+// resampled the same way (formed per camera pixel from the nearest render
+// pixel's geom id, its edge landed −0.23, −0.08, +0.39 px off).
 #include <gtest/gtest.h>
 
 #include <cmath>
