@@ -65,8 +65,13 @@ double MultilevelShiTomasi(const DetectionPyramid& pyr, cv::Point2f uv, const Co
 
 }  // namespace
 
-double ShiTomasiScore(const cv::Mat& image8, cv::Point2f uv, const CornerParams& params) {
-  return MultilevelShiTomasi(DetectionPyramid(image8, params), uv, params);
+std::vector<double> ShiTomasiScores(const cv::Mat& image8, const std::vector<cv::Point2f>& uv,
+                                    const CornerParams& params) {
+  const DetectionPyramid pyr(image8, params);
+  std::vector<double> scores;
+  scores.reserve(uv.size());
+  for (const cv::Point2f& u : uv) scores.push_back(MultilevelShiTomasi(pyr, u, params));
+  return scores;
 }
 
 std::vector<CornerCandidate> DetectCorners(const cv::Mat& image, const cv::Mat& mask,

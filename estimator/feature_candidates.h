@@ -65,10 +65,11 @@ struct CornerCandidate {
 /// raw 14/16-bit thermal counts through the AGC (models/thermal_agc.h).
 cv::Mat DetectionImage(const cv::Mat& image);
 
-/// The multilevel Shi–Tomasi score s(u) at level-0 pixel `uv` of an 8-bit
+/// The multilevel Shi–Tomasi score s(u) at level-0 pixels `uv` of an 8-bit
 /// image, over levels params.first_level..last_level; 0 where a level's
 /// window does not fit.
-double ShiTomasiScore(const cv::Mat& image8, cv::Point2f uv, const CornerParams& params);
+std::vector<double> ShiTomasiScores(const cv::Mat& image8, const std::vector<cv::Point2f>& uv,
+                                    const CornerParams& params);
 
 /// FAST corners of one camera's image inside `mask` (CV_8U, 255 = allowed),
 /// scored, at most per_bucket per bucket, best first.

@@ -62,6 +62,7 @@ ImagingConditions CameraSystem::Conditions(const World& world, const CameraMount
   c.fog = fog_.get();
   c.dust = dust_.get();
   c.led = world.Light(render_params_.led_light);
+  c.dust_free = dust_free_twins_;
   return c;
 }
 

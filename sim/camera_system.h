@@ -49,6 +49,9 @@ class CameraSystem {
   CameraFrame CaptureVisible(const World& world);
   CameraFrame CaptureThermal(const World& world);
   void ForceFfc(std::int64_t t_ns);
+  /// Whether frames carry their dust-free twin (CameraFrame::dust_free): for
+  /// measuring what the dust does, it costs a second sensor pass per frame.
+  void set_dust_free_twins(bool on) { dust_free_twins_ = on; }
 
   bool visible_enabled() const { return visible_ != nullptr; }
   bool thermal_enabled() const { return thermal_ != nullptr; }
@@ -76,6 +79,7 @@ class CameraSystem {
   std::int64_t dust_t_ns_{0};  // time the dust has been advanced to
   std::int64_t visible_frames_{0}, thermal_frames_{0};
   FrameTiming visible_timing_, thermal_timing_;
+  bool dust_free_twins_{false};
 };
 
 }  // namespace murk::sim

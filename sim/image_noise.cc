@@ -7,9 +7,10 @@ NoiseTable::NoiseTable(std::uint64_t seed, std::size_t size) : table_(size), mas
   for (auto& n : table_) n = normal(rng_);
 }
 
-void NoiseTable::StartFrame() {
-  cursor_ = static_cast<std::size_t>(rng_()) & mask_;
-  stride_ = (static_cast<std::size_t>(rng_()) & mask_) | 1;
+NoiseTable::Stream NoiseTable::StartFrame() {
+  const std::size_t cursor = static_cast<std::size_t>(rng_()) & mask_;
+  const std::size_t stride = (static_cast<std::size_t>(rng_()) & mask_) | 1;
+  return Stream(table_.data(), mask_, cursor, stride);
 }
 
 }  // namespace murk::sim

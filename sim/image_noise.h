@@ -15,19 +15,31 @@ namespace murk::sim {
 class NoiseTable {
  public:
   explicit NoiseTable(std::uint64_t seed, std::size_t size = std::size_t{1} << 21);
-  /// Starts a frame: the next `count` samples come from a random offset.
-  void StartFrame();
-  float Next() {
-    const float n = table_[cursor_];
-    cursor_ = (cursor_ + stride_) & mask_;
-    return n;
-  }
+
+  /// One frame's draws.  A copy replays them: the dust-free twin of a frame
+  /// gets the same noise as the frame.
+  class Stream {
+   public:
+    float Next() {
+      const float n = table_[cursor_];
+      cursor_ = (cursor_ + stride_) & mask_;
+      return n;
+    }
+
+   private:
+    friend class NoiseTable;
+    Stream(const float* table, std::size_t mask, std::size_t cursor, std::size_t stride)
+        : table_(table), mask_(mask), cursor_(cursor), stride_(stride) {}
+    const float* table_;
+    std::size_t mask_, cursor_, stride_;
+  };
+
+  /// Starts a frame: its samples come from a random offset with a random odd stride.
+  Stream StartFrame();
 
  private:
   std::vector<float> table_;
   std::size_t mask_;
-  std::size_t cursor_{0};
-  std::size_t stride_{1};
   std::mt19937_64 rng_;
 };
 

@@ -147,9 +147,13 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
     next_ffc_ns_ += ToNanoseconds(p.ffc_period_s);
   }
   if (Frozen(t_ns)) {
-    CameraFrame frozen{last_, last_label_, last_depth_};
+    CameraFrame frozen = last_;
     frozen.image.t_ns = t_ns;
     frozen.image.frozen = true;
+    if (!frozen.dust_free.data.empty()) {
+      frozen.dust_free.t_ns = t_ns;
+      frozen.dust_free.frozen = true;
+    }
     return frozen;
   }
   if (drift_reset_pending_) {
@@ -252,13 +256,6 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
               &L);
   }
 
-  // Radiance → counts with fixed-pattern noise, drift and temporal noise.
-  const double T_ref = p.reference_temperature_c;
-  const double slope = BandRadiance(T_ref + 0.5) - BandRadiance(T_ref - 0.5);
-  const float a = static_cast<float>(p.counts_per_K / slope);
-  const float b = static_cast<float>(p.reference_counts - BandRadiance(T_ref) * p.counts_per_K / slope);
-  const float sigma = static_cast<float>(p.netd_K * p.counts_per_K);
-  const float c_ref = static_cast<float>(p.reference_counts);
   Image& img = frame.image;
   img.t_ns = t_ns;
   img.camera = "thermal";
@@ -267,8 +264,36 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   img.width = W;
   img.height = H;
   img.data.resize(static_cast<std::size_t>(W) * H * 2);
-  auto* counts = reinterpret_cast<std::uint16_t*>(img.data.data());
-  noise_.StartFrame();
+  const NoiseTable::Stream noise = noise_.StartFrame();
+  Expose(L, noise, reinterpret_cast<std::uint16_t*>(img.data.data()));
+  if (c.dust_free && !L_clean.empty()) {
+    frame.dust_free = img;
+    Expose(L_clean, noise, reinterpret_cast<std::uint16_t*>(frame.dust_free.data.data()));
+  }
+  // Dust pixels: where the dust moves the counts by more than 5 σ of the
+  // temporal noise (Rose's criterion for seeing a spot).
+  if (!L_clean.empty()) {
+    const cv::Mat delta_counts = cv::abs(L - L_clean) * CountsLine().first;
+    frame.dust_label = delta_counts > 5.0f * static_cast<float>(p.netd_K * p.counts_per_K);
+  }
+  last_ = frame;
+  return frame;
+}
+
+std::pair<float, float> ThermalCamera::CountsLine() const {
+  const ThermalCameraParams& p = params_;
+  const double T_ref = p.reference_temperature_c;
+  const double slope = BandRadiance(T_ref + 0.5) - BandRadiance(T_ref - 0.5);
+  return {static_cast<float>(p.counts_per_K / slope),
+          static_cast<float>(p.reference_counts - BandRadiance(T_ref) * p.counts_per_K / slope)};
+}
+
+void ThermalCamera::Expose(const cv::Mat& L, NoiseTable::Stream noise, std::uint16_t* counts) const {
+  const ThermalCameraParams& p = params_;
+  const int W = L.cols, H = L.rows;
+  const auto [a, b] = CountsLine();
+  const float sigma = static_cast<float>(p.netd_K * p.counts_per_K);
+  const float c_ref = static_cast<float>(p.reference_counts);
   for (int v = 0; v < H; ++v) {
     const float* Lr = L.ptr<float>(v);
     const float* g = fpn_gain_.ptr<float>(v);
@@ -277,21 +302,11 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
     for (int u = 0; u < W; ++u) {
       const float drift = row_drift + static_cast<float>(drift_gradient_.x() * (u / double(W) - 0.5));
       const float value = c_ref + (1.0f + g[u]) * (a * Lr[u] + b - c_ref) + o[u] + drift +
-                          sigma * noise_.Next();
+                          sigma * noise.Next();
       counts[static_cast<std::size_t>(v) * W + u] =
           static_cast<std::uint16_t>(std::clamp(value, 0.0f, 16383.0f) + 0.5f);
     }
   }
-  // Dust pixels: where the dust moves the counts by more than 5 σ of the
-  // temporal noise (Rose's criterion for seeing a spot).
-  if (!L_clean.empty()) {
-    const cv::Mat delta_counts = cv::abs(L - L_clean) * a;
-    frame.dust_label = delta_counts > 5.0f * sigma;
-  }
-  last_ = img;
-  last_label_ = frame.dust_label;
-  last_depth_ = frame.depth_m;
-  return frame;
 }
 
 }  // namespace murk::sim

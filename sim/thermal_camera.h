@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "models/camera_rig.h"
@@ -55,10 +56,16 @@ class ThermalCamera {
   /// True while the output is frozen by an FFC.
   bool InFfc(std::int64_t t_ns) const { return t_ns < ffc_end_ns_; }
   /// True when Form() at t_ns repeats the last frame and needs no render.
-  bool Frozen(std::int64_t t_ns) const { return InFfc(t_ns) && !last_.data.empty(); }
+  bool Frozen(std::int64_t t_ns) const { return InFfc(t_ns) && !last_.image.data.empty(); }
 
  private:
   double Counts(double radiance) const;
+  /// (a, b): counts = a·L + b, the linear response at the reference
+  /// temperature, before the fixed-pattern noise, the drift and the noise.
+  std::pair<float, float> CountsLine() const;
+  /// Radiance L on the camera's pixels → 14-bit counts in `counts`, with
+  /// the fixed-pattern noise, the drift and the temporal noise `noise`.
+  void Expose(const cv::Mat& L, NoiseTable::Stream noise, std::uint16_t* counts) const;
   /// n_d of the formula above per pixel of `ids` (0 off detailed surfaces),
   /// unit σ; `normalized` holds those pixels' rays (x_n, y_n).
   cv::Mat Detail(const cv::Mat& ids, const cv::Mat& depth_m, const cv::Mat& normalized,
@@ -79,8 +86,7 @@ class ThermalCamera {
   std::int64_t next_ffc_ns_;
   std::int64_t ffc_end_ns_{-1};
   bool drift_reset_pending_{false};
-  Image last_;
-  cv::Mat last_label_, last_depth_;
+  CameraFrame last_;  // repeated while an FFC freezes the output
 };
 
 }  // namespace murk::sim

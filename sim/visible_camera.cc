@@ -91,8 +91,6 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
   const double exposure = std::min(multiplier, p.exposure_max);
   const double gain = std::clamp(multiplier / exposure, 1.0, p.gain_max);
 
-  // Sensor: shot and read noise in electrons, gain, gamma, 8 bits.
-  const auto& gamma_lut = gamma_lut_;
   Image& img = frame.image;
   img.t_ns = t_ns;
   img.camera = "visible";
@@ -100,25 +98,18 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
   img.bit_depth = 8;
   img.width = J.cols;
   img.height = J.rows;
-  img.data.resize(static_cast<std::size_t>(J.cols) * J.rows);
-  noise_.StartFrame();
-  const float full_well = static_cast<float>(p.full_well_e);
-  const float to_electrons = static_cast<float>(exposure * p.full_well_e);
-  const float read = static_cast<float>(p.read_noise_e);
-  const float to_output = static_cast<float>(gain / p.full_well_e * kGammaSteps);
-  for (int y = 0; y < J.rows; ++y) {
-    const float* src = J.ptr<float>(y);
-    unsigned char* dst = img.data.data() + static_cast<std::size_t>(y) * J.cols;
-    for (int x = 0; x < J.cols; ++x) {
-      const float e = std::min(std::max(src[x], 0.0f) * to_electrons, full_well);
-      const float noisy = e + std::sqrt(e) * noise_.Next() + read * noise_.Next();
-      const int index = static_cast<int>(std::clamp(noisy * to_output, 0.0f, float(kGammaSteps)) + 0.5f);
-      dst[x] = gamma_lut[index];
-    }
+  const NoiseTable::Stream noise = noise_.StartFrame();
+  Expose(J, exposure, gain, noise, &img);
+  if (c.dust_free && !J_clean.empty()) {
+    frame.dust_free = img;
+    Expose(J_clean, exposure, gain, noise, &frame.dust_free);
   }
   // Dust pixels: where the grains outshine the scene behind them, by more
   // than 5 σ of its temporal noise (Rose's criterion for seeing a spot).
-  if (!J_clean.empty())
+  if (!J_clean.empty()) {
+    const float full_well = static_cast<float>(p.full_well_e);
+    const float to_electrons = static_cast<float>(exposure * p.full_well_e);
+    const float read = static_cast<float>(p.read_noise_e);
     for (int y = 0; y < J.rows; ++y) {
       const float* dusty = J.ptr<float>(y);
       const float* clean = J_clean.ptr<float>(y);
@@ -130,7 +121,30 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
         if (std::abs(e - e_clean) > std::max(5.0f * sigma, e_clean)) label[x] = 255;
       }
     }
+  }
   return frame;
+}
+
+// Shot and read noise in electrons, gain, gamma, 8 bits.
+void VisibleCamera::Expose(const cv::Mat& J, double exposure, double gain, NoiseTable::Stream noise,
+                           Image* img) const {
+  const VisibleCameraParams& p = params_;
+  const auto& gamma_lut = gamma_lut_;
+  img->data.resize(static_cast<std::size_t>(J.cols) * J.rows);
+  const float full_well = static_cast<float>(p.full_well_e);
+  const float to_electrons = static_cast<float>(exposure * p.full_well_e);
+  const float read = static_cast<float>(p.read_noise_e);
+  const float to_output = static_cast<float>(gain / p.full_well_e * kGammaSteps);
+  for (int y = 0; y < J.rows; ++y) {
+    const float* src = J.ptr<float>(y);
+    unsigned char* dst = img->data.data() + static_cast<std::size_t>(y) * J.cols;
+    for (int x = 0; x < J.cols; ++x) {
+      const float e = std::min(std::max(src[x], 0.0f) * to_electrons, full_well);
+      const float noisy = e + std::sqrt(e) * noise.Next() + read * noise.Next();
+      const int index = static_cast<int>(std::clamp(noisy * to_output, 0.0f, float(kGammaSteps)) + 0.5f);
+      dst[x] = gamma_lut[index];
+    }
+  }
 }
 
 }  // namespace murk::sim

@@ -32,16 +32,22 @@ struct ImagingConditions {
   const FogField* fog{nullptr};    // null: clear air
   const DustCloud* dust{nullptr};  // null: no dust
   SpotLight led;                   // the on-board light (lights dust)
+  bool dust_free{false};           // also form CameraFrame::dust_free
 };
 
 /// A formed frame: the image, which pixels show dust (CV_8U, 255 where the
 /// grains change the signal by more than 5 σ of its temporal noise and, in
 /// the visible, outshine the scene behind them) and
 /// the Z depth (CV_32F, m) in the camera's own (distorted) pixels.
+/// On request (ImagingConditions::dust_free) and with dust in the air, also
+/// its dust-free twin: the image the same sensor would have given without
+/// the grains, with the frame's exposure, gain and noise draws, so that
+/// the two differ only by what the dust did.
 struct CameraFrame {
   Image image;
   cv::Mat dust_label;
   cv::Mat depth_m;
+  Image dust_free;  // empty unless asked for and dust is on
 };
 
 class VisibleCamera {
@@ -59,6 +65,9 @@ class VisibleCamera {
   double exposure_gain() const { return std::exp(log_multiplier_); }
 
  private:
+  // The sensor: linear intensity J → 8-bit `img` (pixels only).
+  void Expose(const cv::Mat& J, double exposure, double gain, NoiseTable::Stream noise, Image* img) const;
+
   VisibleCameraParams params_;
   CameraGeometry geometry_;
   NoiseTable noise_;

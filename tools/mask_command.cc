@@ -1,5 +1,6 @@
 #include "tools/mask_command.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -20,7 +21,8 @@ namespace fs = std::filesystem;
 namespace {
 
 struct FrameCounts {
-  int masked{0}, masked_on_dust{0}, unmasked{0}, unmasked_on_dust{0};
+  int masked{0}, masked_on_dust{0}, masked_dust_caused{0};
+  int unmasked{0}, unmasked_on_dust{0}, unmasked_dust_caused{0};
 };
 
 int OnDust(const std::vector<estimator::CornerCandidate>& corners, const cv::Mat& dust_label) {
@@ -38,12 +40,31 @@ int OnDust(const std::vector<estimator::CornerCandidate>& corners, const cv::Mat
   return n;
 }
 
+// Which corners the dust made: on the frame's dust-free twin (same
+// exposure and noise, no grains) their score is less than half of what it
+// is, s_free(u) < ½·s(u).  Unlike OnDust, this neither counts a scene
+// corner that a grain happens to lie on nor misses a dust corner beside its
+// label.  All false without a twin (no dust in the air).
+std::vector<bool> DustCaused(const std::vector<estimator::CornerCandidate>& corners, const cv::Mat& dust_free8,
+                             const estimator::CornerParams& params) {
+  std::vector<bool> caused(corners.size(), false);
+  if (dust_free8.empty()) return caused;
+  std::vector<cv::Point2f> uv;
+  for (const auto& c : corners) uv.push_back(c.uv);
+  const std::vector<double> free = estimator::ShiTomasiScores(dust_free8, uv, params);
+  for (std::size_t i = 0; i < corners.size(); ++i) caused[i] = free[i] < 0.5 * corners[i].score;
+  return caused;
+}
+
+int Count(const std::vector<bool>& flags) { return static_cast<int>(std::count(flags.begin(), flags.end(), true)); }
+
 struct CameraState {
   estimator::EntropyMaskTracker tracker;
   estimator::EntropyMaskParams params;
   std::deque<FrameCounts> window;
   estimator::EntropyMask last_mask;
   std::vector<estimator::CornerCandidate> last_masked, last_unmasked;
+  std::vector<bool> last_masked_caused, last_unmasked_caused;
   Image last_image;
   int frames{0};
 };
@@ -62,6 +83,11 @@ cv::Mat Draw(const CameraState& s) {
     }
   for (const auto& c : s.last_unmasked) cv::circle(bgr, c.uv, 4, cv::Scalar(160, 160, 160), 1, cv::LINE_AA);
   for (const auto& c : s.last_masked) cv::circle(bgr, c.uv, 4, cv::Scalar(0, 230, 255), 2, cv::LINE_AA);
+  const cv::Scalar magenta(255, 0, 255);  // made by the dust
+  for (std::size_t i = 0; i < s.last_unmasked.size(); ++i)
+    if (s.last_unmasked_caused[i]) cv::drawMarker(bgr, s.last_unmasked[i].uv, magenta, cv::MARKER_CROSS, 13, 1);
+  for (std::size_t i = 0; i < s.last_masked.size(); ++i)
+    if (s.last_masked_caused[i]) cv::drawMarker(bgr, s.last_masked[i].uv, magenta, cv::MARKER_CROSS, 13, 2);
   return bgr;
 }
 
@@ -75,10 +101,11 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
   const bool enabled = ep.entropy_mask.enabled;
   std::map<std::string, CameraState> cams;
   cams.emplace("visible", CameraState{estimator::EntropyMaskTracker(ep.entropy_mask.visible, enabled),
-                                      ep.entropy_mask.visible, {}, {}, {}, {}, {}, 0});
+                                      ep.entropy_mask.visible, {}, {}, {}, {}, {}, {}, {}, 0});
   cams.emplace("thermal", CameraState{estimator::EntropyMaskTracker(ep.entropy_mask.thermal, enabled),
-                                      ep.entropy_mask.thermal, {}, {}, {}, {}, {}, 0});
+                                      ep.entropy_mask.thermal, {}, {}, {}, {}, {}, {}, {}, 0});
   FlightLoop loop(scenario);
+  loop.cameras()->set_dust_free_twins(true);
   const std::int64_t until = ToNanoseconds(time_s);
   while (loop.time_ns() < until && !loop.done()) {
     for (const sim::CameraFrame& f : loop.Step().frames) {
@@ -87,8 +114,13 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
       s.last_mask = s.tracker.Update(image);
       s.last_masked = estimator::DetectCorners(image, s.last_mask.PixelMask(image.size()), ep.corners, f.image.camera);
       s.last_unmasked = estimator::DetectCorners(image, cv::Mat(), ep.corners, f.image.camera);
+      const cv::Mat dust_free8 =
+          f.dust_free.data.empty() ? cv::Mat() : estimator::DetectionImage(sim::AsMat(f.dust_free));
+      s.last_masked_caused = DustCaused(s.last_masked, dust_free8, ep.corners);
+      s.last_unmasked_caused = DustCaused(s.last_unmasked, dust_free8, ep.corners);
       s.window.push_back({static_cast<int>(s.last_masked.size()), OnDust(s.last_masked, f.dust_label),
-                          static_cast<int>(s.last_unmasked.size()), OnDust(s.last_unmasked, f.dust_label)});
+                          Count(s.last_masked_caused), static_cast<int>(s.last_unmasked.size()),
+                          OnDust(s.last_unmasked, f.dust_label), Count(s.last_unmasked_caused)});
       while (static_cast<int>(s.window.size()) > s.params.window_frames) s.window.pop_front();
       s.last_image = f.image;
       ++s.frames;
@@ -105,8 +137,10 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
     for (const auto& w : s.window) {
       sum.masked += w.masked;
       sum.masked_on_dust += w.masked_on_dust;
+      sum.masked_dust_caused += w.masked_dust_caused;
       sum.unmasked += w.unmasked;
       sum.unmasked_on_dust += w.unmasked_on_dust;
+      sum.unmasked_dust_caused += w.unmasked_dust_caused;
     }
     auto fraction = [](int part, int all) { return all ? static_cast<double>(part) / all : 0.0; };
     j[name] = {{"mask_enabled", enabled},
@@ -121,7 +155,11 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
                {"dust_corners_masked", sum.masked_on_dust},
                {"dust_corners_unmasked", sum.unmasked_on_dust},
                {"dust_corner_fraction_masked", fraction(sum.masked_on_dust, sum.masked)},
-               {"dust_corner_fraction_unmasked", fraction(sum.unmasked_on_dust, sum.unmasked)}};
+               {"dust_corner_fraction_unmasked", fraction(sum.unmasked_on_dust, sum.unmasked)},
+               {"dust_caused_corners_masked", sum.masked_dust_caused},
+               {"dust_caused_corners_unmasked", sum.unmasked_dust_caused},
+               {"dust_caused_fraction_masked", fraction(sum.masked_dust_caused, sum.masked)},
+               {"dust_caused_fraction_unmasked", fraction(sum.unmasked_dust_caused, sum.unmasked)}};
   }
   std::ofstream(partial / "mask.json") << j.dump(2) << "\n";
   fs::rename(partial, out_dir);

@@ -4,10 +4,13 @@
 //   mask_visible.png, mask_thermal.png  the last frame with green boxes on
 //       usable regions, red boxes on regions rejected by the temporal window,
 //       and the corner candidates (yellow: kept by the mask; grey: the
-//       unmasked baseline's that the mask removed)
-//   mask.json  per camera: region counts and the fraction of corner
-//       candidates on dust pixels with and without the mask, over the
-//       frames of the temporal window
+//       unmasked baseline's that the mask removed; magenta cross: made by
+//       the dust)
+//   mask.json  per camera, with and without the mask, over the frames of
+//       the temporal window: region counts, the fraction of corner
+//       candidates on dust pixels (the renderer's label, within a pixel)
+//       and the fraction the dust made (their score on the frame's
+//       dust-free twin is below half: sim::CameraFrame::dust_free)
 #pragma once
 
 #include <string>

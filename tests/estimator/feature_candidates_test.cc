@@ -86,12 +86,12 @@ TEST(Corners, ShiTomasiIsZeroOnFlatAndOnAnEdgeHighOnACornerOnEveryLevelRange) {
     p.first_level = first;
     p.last_level = last;
     cv::Mat img(80, 80, CV_8U, cv::Scalar(50));
-    EXPECT_NEAR(ShiTomasiScore(img, {40, 40}, p), 0.0, 1e-12);
+    EXPECT_NEAR(ShiTomasiScores(img, {{40, 40}}, p)[0], 0.0, 1e-12);
     img(cv::Rect(40, 0, 40, 80)).setTo(200);  // a vertical edge
-    EXPECT_NEAR(ShiTomasiScore(img, {40, 40}, p), 0.0, 1e-9);
+    EXPECT_NEAR(ShiTomasiScores(img, {{40, 40}}, p)[0], 0.0, 1e-9);
     cv::Mat corner(80, 80, CV_8U, cv::Scalar(50));
     corner(cv::Rect(40, 40, 40, 40)).setTo(200);
-    EXPECT_GT(ShiTomasiScore(corner, {40, 40}, p), 100.0) << "levels " << first << ".." << last;
+    EXPECT_GT(ShiTomasiScores(corner, {{40, 40}}, p)[0], 100.0) << "levels " << first << ".." << last;
   }
 }
 
@@ -105,10 +105,10 @@ TEST(Corners, AOnePixelSpeckleLosesToARealCornerOnTheTrackingLevels) {
   corner(cv::Rect(40, 40, 40, 40)).setTo(200);
   CornerParams full, tracking;
   full.first_level = full.last_level = 0;
-  const double speckle_full = ShiTomasiScore(speckle, {40, 40}, full);
-  const double corner_full = ShiTomasiScore(corner, {40, 40}, full);
-  const double speckle_tracking = ShiTomasiScore(speckle, {40, 40}, tracking);
-  const double corner_tracking = ShiTomasiScore(corner, {40, 40}, tracking);
+  const double speckle_full = ShiTomasiScores(speckle, {{40, 40}}, full)[0];
+  const double corner_full = ShiTomasiScores(corner, {{40, 40}}, full)[0];
+  const double speckle_tracking = ShiTomasiScores(speckle, {{40, 40}}, tracking)[0];
+  const double corner_tracking = ShiTomasiScores(corner, {{40, 40}}, tracking)[0];
   std::printf("level 0: speckle %.0f corner %.0f; levels 1-2: speckle %.1f corner %.0f\n", speckle_full,
               corner_full, speckle_tracking, corner_tracking);
   EXPECT_GT(speckle_full, tracking.min_score);

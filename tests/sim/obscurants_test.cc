@@ -152,26 +152,46 @@ TEST(DustImaging, AGrainNearTheLensIsABlurDiscHoldingItsArea) {
   EXPECT_EQ(cv::countNonZero(J), 0);
 }
 
+// The dark mine drift twice, the M100 on its floor with its rotors at 80 %
+// of hover thrust (it stays on the ground and its downwash lifts dust):
+// cameras of the same rig and seed, in clear air and with dust in the air.
+struct MineWithAndWithoutDust {
+  static WorldParams Mine() {
+    WorldParams wp;
+    wp.environment.path = kRoot + "/models/worlds/mine_drift.xml";
+    wp.vehicle.path = kRoot + "/models/vehicles/m100.yaml";
+    return wp;
+  }
+  static ObscurantParams OnlyDust() {
+    ObscurantParams p;
+    p.dust.enabled = true;
+    return p;
+  }
+  MineWithAndWithoutDust(const CameraRig& rig, std::uint64_t seed)
+      : spec(LoadVehicleSpec(Mine().vehicle.path)),
+        w_clean(Mine(), spec),
+        w_dust(Mine(), spec),
+        clean(w_clean, rig, ObscurantParams{}, materials, RenderParams{}, seed),
+        dust(w_dust, rig, OnlyDust(), materials, RenderParams{}, seed) {
+    const double spin = 0.8 * spec.mass_kg * kGravity_m_s2 / 4.0;
+    rotors = {spin, spin, spin, spin};
+  }
+  void Step(int steps) {
+    for (int s = 0; s < steps; ++s) w_clean.Step(rotors), w_dust.Step(rotors);
+  }
+  VehicleSpec spec;
+  ThermalMaterialTable materials;
+  World w_clean, w_dust;
+  CameraSystem clean, dust;
+  RotorThrusts rotors{};
+};
+
 // In the dark mine, lit only by the LED: dust adds many small, strong
 // gradients to the visible image, at positions that change from frame to
 // frame; the thermal image stays within twice its temporal noise.
 TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
-  WorldParams wp;
-  wp.environment.path = kRoot + "/models/worlds/mine_drift.xml";
-  wp.vehicle.path = kRoot + "/models/vehicles/m100.yaml";
-  const VehicleSpec spec = LoadVehicleSpec(wp.vehicle.path);
   const CameraRig rig;  // the Chameleon 3 and the Tau 2 at full resolution
-  ObscurantParams dusty;
-  dusty.dust.enabled = true;
-  ThermalMaterialTable materials;
-  World w_clean(wp, spec), w_dust(wp, spec);
-  CameraSystem clean(w_clean, rig, ObscurantParams{}, materials, RenderParams{}, 9);
-  CameraSystem dust(w_dust, rig, dusty, materials, RenderParams{}, 9);
-
-  // The rotors spin at 80 % of hover thrust: the vehicle stays on the
-  // ground and its downwash lifts dust.
-  const double spin = 0.8 * spec.mass_kg * kGravity_m_s2 / 4.0;
-  const RotorThrusts rotors{spin, spin, spin, spin};
+  MineWithAndWithoutDust mine(rig, 9);
   auto gradient = [](const Image& img) {
     const cv::Mat m(img.height, img.width, CV_8U, const_cast<std::uint8_t*>(img.data.data()));
     cv::Mat gx, gy, mag;
@@ -186,8 +206,8 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
   float threshold = 0.0f;
   cv::Mat dark;
   {
-    for (int s = 0; s < 2000; ++s) w_clean.Step(rotors), w_dust.Step(rotors);
-    const Image img = clean.CaptureVisible(w_clean).image;
+    mine.Step(2000);
+    const Image img = mine.clean.CaptureVisible(mine.w_clean).image;
     const cv::Mat m(img.height, img.width, CV_8U, const_cast<std::uint8_t*>(img.data.data()));
     cv::Mat smooth;
     cv::blur(m, smooth, cv::Size(15, 15));
@@ -200,7 +220,7 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
     ASSERT_GT(values.size(), 10000u);  // a large dark region
     std::nth_element(values.begin(), values.begin() + static_cast<long>(0.999 * values.size()), values.end());
     threshold = values[static_cast<std::size_t>(0.999 * values.size())];
-    dust.CaptureVisible(w_dust);
+    mine.dust.CaptureVisible(mine.w_dust);
   }
   auto strong_gradients = [&](const Image& img) { return cv::Mat((gradient(img) > threshold) & dark); };
   cv::Mat previous;
@@ -208,11 +228,8 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
   double overlap_sum = 0.0;
   int pairs = 0;
   for (int k = 0; k < 6; ++k) {
-    for (int s = 0; s < 50; ++s) {  // 50 ms apart
-      w_clean.Step(rotors);
-      w_dust.Step(rotors);
-    }
-    const CameraFrame vc = clean.CaptureVisible(w_clean), vd = dust.CaptureVisible(w_dust);
+    mine.Step(50);  // 50 ms apart
+    const CameraFrame vc = mine.clean.CaptureVisible(mine.w_clean), vd = mine.dust.CaptureVisible(mine.w_dust);
     const cv::Mat sc = strong_gradients(vc.image), sd = strong_gradients(vd.image);
     const cv::Mat dust_only = sd & ~sc;
     const int n_clean = cv::countNonZero(sc), n_dust = cv::countNonZero(dust_only);
@@ -227,7 +244,7 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
     }
     previous = dust_only;
 
-    const CameraFrame tc = clean.CaptureThermal(w_clean), td = dust.CaptureThermal(w_dust);
+    const CameraFrame tc = mine.clean.CaptureThermal(mine.w_clean), td = mine.dust.CaptureThermal(mine.w_dust);
     const cv::Mat a(tc.image.height, tc.image.width, CV_16U, const_cast<std::uint8_t*>(tc.image.data.data()));
     const cv::Mat b(td.image.height, td.image.width, CV_16U, const_cast<std::uint8_t*>(td.image.data.data()));
     cv::Mat diff;
@@ -256,6 +273,44 @@ TEST(Dust, TransientSpecklesInTheVisibleImageNearlyNothingInTheThermal) {
   const double mean_overlap = overlap_sum / pairs;
   EXPECT_LT(mean_overlap, 0.2);  // speckles do not stay where they were
   std::printf("mean frame-to-frame overlap of dust gradients %.3f\n", mean_overlap);
+}
+
+// The dust-free twin of a dusty frame is the frame the same sensor gives
+// without the grains.  With the auto exposure held at its limit (a rig whose
+// exposure and gain top out below what the dark mine asks for), a system
+// with the same seed and no dust has the same exposure and noise draws, so
+// the twin must equal its frame byte for byte; the dusty frame differs from
+// its twin on every pixel its dust label marks.  Without the request, no twin.
+TEST(Dust, TheDustFreeTwinIsTheFrameWithoutTheGrains) {
+  CameraRig rig;
+  rig.visible.exposure_max = 1.0;
+  rig.visible.gain_max = 2.0;
+  MineWithAndWithoutDust mine(rig, 4);
+  mine.Step(2000);
+  EXPECT_TRUE(mine.dust.CaptureVisible(mine.w_dust).dust_free.data.empty());
+  mine.clean.CaptureVisible(mine.w_clean);
+  mine.dust.set_dust_free_twins(true);
+  int thermal_changed = 0;  // frames where the nearly transparent grains change a count
+  for (int k = 0; k < 3; ++k) {
+    mine.Step(50);
+    const CameraFrame vc = mine.clean.CaptureVisible(mine.w_clean), vd = mine.dust.CaptureVisible(mine.w_dust);
+    ASSERT_EQ(mine.clean.visible()->exposure_gain(), mine.dust.visible()->exposure_gain()) << "exposure not at its limit";
+    ASSERT_EQ(vd.dust_free.data.size(), vc.image.data.size());
+    EXPECT_TRUE(vd.dust_free.data == vc.image.data) << k;
+    EXPECT_EQ(vd.dust_free.t_ns, vd.image.t_ns);
+    const cv::Mat dusty_image(vd.image.height, vd.image.width, CV_8U, const_cast<std::uint8_t*>(vd.image.data.data()));
+    const cv::Mat twin(vd.image.height, vd.image.width, CV_8U, const_cast<std::uint8_t*>(vd.dust_free.data.data()));
+    const cv::Mat same_on_label = (dusty_image == twin) & vd.dust_label;
+    const int labelled = cv::countNonZero(vd.dust_label);
+    std::printf("frame %d: %d dust pixels\n", k, labelled);
+    EXPECT_GT(labelled, 100) << k;
+    EXPECT_EQ(cv::countNonZero(same_on_label), 0) << k << ": of " << labelled << " dust pixels";
+
+    const CameraFrame tc = mine.clean.CaptureThermal(mine.w_clean), td = mine.dust.CaptureThermal(mine.w_dust);
+    EXPECT_TRUE(td.dust_free.data == tc.image.data) << k;
+    thermal_changed += !(td.dust_free.data == td.image.data);
+  }
+  EXPECT_GT(thermal_changed, 0);
 }
 
 }  // namespace

@@ -87,5 +87,31 @@ if [ $code -eq 2 ] && grep -q "no cameras" "$tmp/stderr" && [ ! -e "$tmp/snap2" 
   passed=$((passed+1)); echo "ok   render_without_cameras: $(cat "$tmp/stderr")"; else
   failures=$((failures+1)); echo "FAIL render_without_cameras: exit $code"; fi
 
+# murk mask: both cameras' pictures and mask.json.  On the mine at 3 s the
+# dust has risen: the baseline has corners the dust made, the mask keeps
+# fewer; no dust-made corner is counted without the label seeing dust.
+"$murk" mask "$src/scenarios/mine_dust.yaml" --time 3 --out "$tmp/mask" >/dev/null 2>"$tmp/stderr"; code=$?
+if [ $code -eq 0 ] && [ -s "$tmp/mask/mask_visible.png" ] && [ -s "$tmp/mask/mask_thermal.png" ] &&
+   /usr/bin/python3 - "$tmp/mask/mask.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+v = j["visible"]
+keys = ["corners_masked", "corners_unmasked", "dust_corner_fraction_masked", "dust_corner_fraction_unmasked",
+        "dust_caused_fraction_masked", "dust_caused_fraction_unmasked"]
+ok = all(k in j[cam] for cam in ("visible", "thermal") for k in keys)
+ok = ok and v["dust_caused_corners_unmasked"] > 0 and v["dust_corners_unmasked"] > 0
+ok = ok and v["dust_caused_corners_masked"] < v["dust_caused_corners_unmasked"]
+ok = ok and v["dust_caused_corners_masked"] <= v["corners_masked"]
+print("visible: dust-made corners %d of %d unmasked, %d of %d masked" % (
+    v["dust_caused_corners_unmasked"], v["corners_unmasked"], v["dust_caused_corners_masked"], v["corners_masked"]))
+sys.exit(0 if ok else 1)
+PY
+then passed=$((passed+1)); echo "ok   mask"; else
+  failures=$((failures+1)); echo "FAIL mask: exit $code"; cat "$tmp/stderr"; fi
+"$murk" mask "$src/scenarios/mine_dust.yaml" --time 3 --out "$tmp/mask" >/dev/null 2>"$tmp/stderr"; code=$?
+if [ $code -eq 2 ] && grep -q "already exists" "$tmp/stderr" && [ -s "$tmp/mask/mask.json" ]; then
+  passed=$((passed+1)); echo "ok   mask_existing_out: $(cat "$tmp/stderr")"; else
+  failures=$((failures+1)); echo "FAIL mask_existing_out: exit $code"; fi
+
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]
