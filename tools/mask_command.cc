@@ -23,7 +23,31 @@ namespace {
 struct FrameCounts {
   int masked{0}, masked_on_dust{0}, masked_dust_caused{0};
   int unmasked{0}, unmasked_on_dust{0}, unmasked_dust_caused{0};
+  FrameCounts& operator+=(const FrameCounts& o) {
+    masked += o.masked;
+    masked_on_dust += o.masked_on_dust;
+    masked_dust_caused += o.masked_dust_caused;
+    unmasked += o.unmasked;
+    unmasked_on_dust += o.unmasked_on_dust;
+    unmasked_dust_caused += o.unmasked_dust_caused;
+    return *this;
+  }
 };
+
+// The corner counts of some frames and their dust shares.
+nlohmann::ordered_json DustFigures(const FrameCounts& sum) {
+  auto fraction = [](int part, int all) { return all ? static_cast<double>(part) / all : 0.0; };
+  return {{"corners_masked", sum.masked},
+          {"corners_unmasked", sum.unmasked},
+          {"dust_corners_masked", sum.masked_on_dust},
+          {"dust_corners_unmasked", sum.unmasked_on_dust},
+          {"dust_corner_fraction_masked", fraction(sum.masked_on_dust, sum.masked)},
+          {"dust_corner_fraction_unmasked", fraction(sum.unmasked_on_dust, sum.unmasked)},
+          {"dust_caused_corners_masked", sum.masked_dust_caused},
+          {"dust_caused_corners_unmasked", sum.unmasked_dust_caused},
+          {"dust_caused_fraction_masked", fraction(sum.masked_dust_caused, sum.masked)},
+          {"dust_caused_fraction_unmasked", fraction(sum.unmasked_dust_caused, sum.unmasked)}};
+}
 
 int OnDust(const std::vector<estimator::CornerCandidate>& corners, const cv::Mat& dust_label) {
   int n = 0;
@@ -62,6 +86,7 @@ struct CameraState {
   estimator::EntropyMaskTracker tracker;
   estimator::EntropyMaskParams params;
   std::deque<FrameCounts> window;
+  FrameCounts flight;  // every frame up to T
   estimator::EntropyMask last_mask;
   std::vector<estimator::CornerCandidate> last_masked, last_unmasked;
   std::vector<bool> last_masked_caused, last_unmasked_caused;
@@ -101,9 +126,9 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
   const bool enabled = ep.entropy_mask.enabled;
   std::map<std::string, CameraState> cams;
   cams.emplace("visible", CameraState{estimator::EntropyMaskTracker(ep.entropy_mask.visible, enabled),
-                                      ep.entropy_mask.visible, {}, {}, {}, {}, {}, {}, {}, 0});
+                                      ep.entropy_mask.visible, {}, {}, {}, {}, {}, {}, {}, {}, 0});
   cams.emplace("thermal", CameraState{estimator::EntropyMaskTracker(ep.entropy_mask.thermal, enabled),
-                                      ep.entropy_mask.thermal, {}, {}, {}, {}, {}, {}, {}, 0});
+                                      ep.entropy_mask.thermal, {}, {}, {}, {}, {}, {}, {}, {}, 0});
   FlightLoop loop(scenario);
   loop.cameras()->set_dust_free_twins(true);
   const std::int64_t until = ToNanoseconds(time_s);
@@ -121,6 +146,7 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
       s.window.push_back({static_cast<int>(s.last_masked.size()), OnDust(s.last_masked, f.dust_label),
                           Count(s.last_masked_caused), static_cast<int>(s.last_unmasked.size()),
                           OnDust(s.last_unmasked, f.dust_label), Count(s.last_unmasked_caused)});
+      s.flight += s.window.back();
       while (static_cast<int>(s.window.size()) > s.params.window_frames) s.window.pop_front();
       s.last_image = f.image;
       ++s.frames;
@@ -134,32 +160,16 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
     if (s.frames == 0) continue;
     WritePng((partial / ("mask_" + name + ".png")).string(), Draw(s));
     FrameCounts sum;
-    for (const auto& w : s.window) {
-      sum.masked += w.masked;
-      sum.masked_on_dust += w.masked_on_dust;
-      sum.masked_dust_caused += w.masked_dust_caused;
-      sum.unmasked += w.unmasked;
-      sum.unmasked_on_dust += w.unmasked_on_dust;
-      sum.unmasked_dust_caused += w.unmasked_dust_caused;
-    }
-    auto fraction = [](int part, int all) { return all ? static_cast<double>(part) / all : 0.0; };
+    for (const auto& w : s.window) sum += w;
     j[name] = {{"mask_enabled", enabled},
                {"frames", s.frames},
                {"window_frames", static_cast<int>(s.window.size())},
                {"regions", static_cast<int>(s.last_mask.usable.size())},
                {"candidate_regions", s.last_mask.candidate_count()},
                {"usable_regions", s.last_mask.usable_count()},
-               {"rejected_regions", s.last_mask.rejected_count()},
-               {"corners_masked", sum.masked},
-               {"corners_unmasked", sum.unmasked},
-               {"dust_corners_masked", sum.masked_on_dust},
-               {"dust_corners_unmasked", sum.unmasked_on_dust},
-               {"dust_corner_fraction_masked", fraction(sum.masked_on_dust, sum.masked)},
-               {"dust_corner_fraction_unmasked", fraction(sum.unmasked_on_dust, sum.unmasked)},
-               {"dust_caused_corners_masked", sum.masked_dust_caused},
-               {"dust_caused_corners_unmasked", sum.unmasked_dust_caused},
-               {"dust_caused_fraction_masked", fraction(sum.masked_dust_caused, sum.masked)},
-               {"dust_caused_fraction_unmasked", fraction(sum.unmasked_dust_caused, sum.unmasked)}};
+               {"rejected_regions", s.last_mask.rejected_count()}};
+    j[name].update(DustFigures(sum));
+    j[name]["flight"] = DustFigures(s.flight);
   }
   std::ofstream(partial / "mask.json") << j.dump(2) << "\n";
   fs::rename(partial, out_dir);

@@ -10,7 +10,8 @@
 //       the temporal window: region counts, the fraction of corner
 //       candidates on dust pixels (the renderer's label, within a pixel)
 //       and the fraction the dust made (their score on the frame's
-//       dust-free twin is below half: sim::CameraFrame::dust_free)
+//       dust-free twin is below half: sim::CameraFrame::dust_free); the
+//       same corner figures over every frame up to T under "flight"
 #pragma once
 
 #include <string>

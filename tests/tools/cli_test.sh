@@ -88,8 +88,8 @@ if [ $code -eq 2 ] && grep -q "no cameras" "$tmp/stderr" && [ ! -e "$tmp/snap2" 
   failures=$((failures+1)); echo "FAIL render_without_cameras: exit $code"; fi
 
 # murk mask: both cameras' pictures and mask.json.  On the mine at 3 s the
-# dust has risen: the baseline has corners the dust made, the mask keeps
-# fewer; no dust-made corner is counted without the label seeing dust.
+# dust has risen: the label sees it and the baseline has corners the dust
+# made; the mask keeps fewer, in the window and over the flight.
 "$murk" mask "$src/scenarios/mine_dust.yaml" --time 3 --out "$tmp/mask" >/dev/null 2>"$tmp/stderr"; code=$?
 if [ $code -eq 0 ] && [ -s "$tmp/mask/mask_visible.png" ] && [ -s "$tmp/mask/mask_thermal.png" ] &&
    /usr/bin/python3 - "$tmp/mask/mask.json" <<'PY'
@@ -102,6 +102,11 @@ ok = all(k in j[cam] for cam in ("visible", "thermal") for k in keys)
 ok = ok and v["dust_caused_corners_unmasked"] > 0 and v["dust_corners_unmasked"] > 0
 ok = ok and v["dust_caused_corners_masked"] < v["dust_caused_corners_unmasked"]
 ok = ok and v["dust_caused_corners_masked"] <= v["corners_masked"]
+f = v["flight"]  # every frame up to T, the window's among them
+counts = ["corners_masked", "corners_unmasked", "dust_corners_masked", "dust_corners_unmasked",
+          "dust_caused_corners_masked", "dust_caused_corners_unmasked"]
+ok = ok and all(f[k] >= v[k] for k in counts) and f["corners_masked"] > v["corners_masked"]
+ok = ok and f["dust_caused_corners_masked"] < f["dust_caused_corners_unmasked"]
 print("visible: dust-made corners %d of %d unmasked, %d of %d masked" % (
     v["dust_caused_corners_unmasked"], v["corners_unmasked"], v["dust_caused_corners_masked"], v["corners_masked"]))
 sys.exit(0 if ok else 1)
