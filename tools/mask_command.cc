@@ -75,8 +75,8 @@ std::vector<bool> DustCaused(const std::vector<estimator::CornerCandidate>& corn
   if (dust_free8.empty()) return caused;
   std::vector<cv::Point2f> uv;
   for (const auto& c : corners) uv.push_back(c.uv);
-  const std::vector<double> free = estimator::ShiTomasiScores(dust_free8, uv, params);
-  for (std::size_t i = 0; i < corners.size(); ++i) caused[i] = free[i] < 0.5 * corners[i].score;
+  const std::vector<double> free_score = estimator::ShiTomasiScores(dust_free8, uv, params);
+  for (std::size_t i = 0; i < corners.size(); ++i) caused[i] = free_score[i] < 0.5 * corners[i].score;
   return caused;
 }
 
