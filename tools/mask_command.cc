@@ -83,6 +83,8 @@ std::vector<bool> DustCaused(const std::vector<estimator::CornerCandidate>& corn
 int Count(const std::vector<bool>& flags) { return static_cast<int>(std::count(flags.begin(), flags.end(), true)); }
 
 struct CameraState {
+  CameraState(const estimator::EntropyMaskParams& mask_params, bool enabled)
+      : tracker(mask_params, enabled), params(mask_params) {}
   estimator::EntropyMaskTracker tracker;
   estimator::EntropyMaskParams params;
   std::deque<FrameCounts> window;
@@ -125,10 +127,8 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
   const EstimatorParams& ep = scenario.params.estimator;
   const bool enabled = ep.entropy_mask.enabled;
   std::map<std::string, CameraState> cams;
-  cams.emplace("visible", CameraState{estimator::EntropyMaskTracker(ep.entropy_mask.visible, enabled),
-                                      ep.entropy_mask.visible, {}, {}, {}, {}, {}, {}, {}, {}, 0});
-  cams.emplace("thermal", CameraState{estimator::EntropyMaskTracker(ep.entropy_mask.thermal, enabled),
-                                      ep.entropy_mask.thermal, {}, {}, {}, {}, {}, {}, {}, {}, 0});
+  cams.emplace("visible", CameraState(ep.entropy_mask.visible, enabled));
+  cams.emplace("thermal", CameraState(ep.entropy_mask.thermal, enabled));
   FlightLoop loop(scenario);
   loop.cameras()->set_dust_free_twins(true);
   const std::int64_t until = ToNanoseconds(time_s);
