@@ -30,6 +30,7 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(ompl REQUIRED)
+find_package(Threads REQUIRED)
 
 # OMPL 1.5 exports variables, not a target.  OMPL_LIBRARIES also lists the
 # Boost libraries libompl itself links (Debian ships no -dev links for them

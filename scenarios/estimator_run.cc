@@ -32,6 +32,7 @@ nlohmann::ordered_json EstimatorMetrics::ToJson() const {
           {"features_inserted_thermal", features_inserted_thermal},
           {"dopt_final", dopt_final},
           {"estimator_cpu_fraction", estimator_cpu_fraction},
+          {"estimator_cpu_s", estimator_cpu_s},
           {"estimator_ms_p99", estimator_ms_p99},
           {"diverged", diverged},
           {"resets", resets},
@@ -183,6 +184,7 @@ EstimatorMetrics EstimatorRun::Finish() {
   m.features_inserted = m.features_inserted_visible + m.features_inserted_thermal;
   m.dopt_final = dopt_last_;
   m.estimator_cpu_fraction = run_s_ > 0 ? 1e-3 * cpu_ms_ / run_s_ : 0.0;
+  m.estimator_cpu_s = 1e-3 * cpu_ms_;
   m.estimator_ms_p99 = Quantile(frame_ms_, 0.99);
   m.diverged = ekf_.diverged();
   m.resets = ekf_.resets();

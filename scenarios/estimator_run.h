@@ -35,6 +35,7 @@ struct EstimatorMetrics {
   int features_inserted_thermal{0};
   double dopt_final{0.0};
   double estimator_cpu_fraction{0.0};  // estimator CPU s per simulated s
+  double estimator_cpu_s{0.0};         // its CPU time over the run
   double estimator_ms_p99{0.0};        // per processed image
   bool diverged{false};
   int resets{0};

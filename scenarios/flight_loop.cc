@@ -50,7 +50,12 @@ std::unique_ptr<controller::Trajectory> MakeReference(const controller::MissionP
   return sequence;
 }
 
-FlightLoop::FlightLoop(const Scenario& scenario)
+void StepEvents::AwaitFrames() {
+  for (sim::PendingFrame& f : forming) frames.push_back(f.frame.get());
+  forming.clear();
+}
+
+FlightLoop::FlightLoop(const Scenario& scenario, int threads)
     : scenario_(scenario),
       world_(scenario.params.world, scenario.vehicle),
       imu_(scenario.params.sensors.imu, DeriveSeed(scenario.params.seed, 0)),
@@ -78,7 +83,7 @@ FlightLoop::FlightLoop(const Scenario& scenario)
   if (p.HasCameras())
     cameras_ = std::make_unique<sim::CameraSystem>(world_, scenario.rig(), p.obscurants,
                                                    scenario.materials, p.render,
-                                                   DeriveSeed(p.seed, 1));
+                                                   DeriveSeed(p.seed, 1), threads > 1);
   ApplyEvents(0);
 }
 
@@ -102,15 +107,14 @@ void FlightLoop::ApplyEvents(std::int64_t t_ns) {
   }
 }
 
-StepEvents FlightLoop::Step() {
+StepEvents FlightLoop::Step(bool await_frames) {
   StepEvents events;
   const std::int64_t t_ns = world_.time_ns();
   ApplyEvents(t_ns);
   if (cameras_) {
-    events.frames = cameras_->Step(world_);
-    events.frames.erase(std::remove_if(events.frames.begin(), events.frames.end(),
-                                       [&](const sim::CameraFrame& f) { return cameras_off_.count(f.image.camera) > 0; }),
-                        events.frames.end());
+    // A camera in a dropout forms its frame (its state goes on) but delivers nothing.
+    for (sim::PendingFrame& f : cameras_->Step(world_))
+      if (cameras_off_.count(f.camera) == 0) events.forming.push_back(std::move(f));
   }
   const double t_s = ToSeconds(t_ns);
   const VehicleState state = world_.State();
@@ -165,6 +169,7 @@ StepEvents FlightLoop::Step() {
     events.groundtruth = row;
   }
   ++step_;
+  if (await_frames) events.AwaitFrames();
   return events;
 }
 

@@ -1,7 +1,10 @@
-// The lock-step simulation loop of one scenario: one thread, deterministic.
-// Each physics step advances the world; the IMU, the attitude loop and the
+// The lock-step simulation loop of one scenario, deterministic.  Each
+// physics step advances the world; the IMU, the attitude loop and the
 // position controller run on the physics clock at their own rates, and the
 // mission arms the vehicle at the start and disarms it after touch-down.
+// With more than one thread the cameras form their frames on threads of
+// their own (sim/camera_system.h) while the physics goes on; the flight and
+// its frames are the same whatever the thread count.
 #pragma once
 
 #include <cstdint>
@@ -51,16 +54,24 @@ struct StepEvents {
   std::optional<ImuSample> imu;
   std::optional<GroundTruthRow> groundtruth;  // with every IMU sample
   std::optional<ControlTick> control;
-  std::vector<sim::CameraFrame> frames;       // camera frames due at this step
+  std::vector<sim::CameraFrame> frames;       // camera frames due at this step, once awaited
+  std::vector<sim::PendingFrame> forming;     // those still forming (Step(false))
+
+  /// Waits for the frames still forming and moves them to `frames`, in order.
+  void AwaitFrames();
 };
 
 class FlightLoop {
  public:
   /// Builds the world and the mission's reference (a goal mission is planned
-  /// here: no path → ConfigError naming start, goal and reason).
-  explicit FlightLoop(const Scenario& scenario);
+  /// here: no path → ConfigError naming start, goal and reason).  `threads`:
+  /// 1 runs everything on the caller's thread, more forms each camera's
+  /// frames on a thread of its own.
+  explicit FlightLoop(const Scenario& scenario, int threads = 1);
 
-  StepEvents Step();
+  /// One physics step.  `await_frames` false leaves the step's frames
+  /// forming (StepEvents::forming), for a consumer that awaits them later.
+  StepEvents Step(bool await_frames = true);
 
   std::int64_t time_ns() const { return world_.time_ns(); }
   std::int64_t end_ns() const { return end_ns_; }

@@ -8,7 +8,12 @@
 #include <filesystem>
 #include <fstream>
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
+#include <exception>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -18,6 +23,7 @@
 #include <vector>
 
 #include "controller/attitude_controller.h"
+#include "models/cpu_clock.h"
 #include "scenarios/estimator_run.h"
 #include "scenarios/flight_loop.h"
 #include "scenarios/trajectory_metrics.h"
@@ -50,13 +56,96 @@ nlohmann::ordered_json OrNull(const std::optional<T>& v) {
   return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
 }
 
+// Hands each step's events, in order, to `consume`: on a thread of its own
+// (concurrent) or at once.  The physics runs at most kMaxQueued steps ahead;
+// a failure of `consume` is rethrown by the next Push or by Finish.
+class StepConsumer {
+ public:
+  StepConsumer(bool concurrent, std::function<void(StepEvents&)> consume)
+      : consume_(std::move(consume)) {
+    if (concurrent) thread_ = std::thread([this] { Work(); });
+  }
+  ~StepConsumer() { Stop(); }
+
+  void Push(StepEvents events) {
+    if (!thread_.joinable()) {
+      consume_(events);
+      return;
+    }
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait(lock, [&] { return failure_ || queue_.size() < kMaxQueued; });
+    if (failure_) std::rethrow_exception(failure_);
+    queue_.push_back(std::move(events));
+    wake_.notify_all();
+  }
+
+  /// Waits until every pushed step is consumed.
+  void Finish() {
+    Stop();
+    if (failure_) std::rethrow_exception(failure_);
+  }
+
+ private:
+  static constexpr std::size_t kMaxQueued = 2000;
+
+  void Work() {
+    while (true) {
+      StepEvents events;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+        if (queue_.empty()) return;
+        events = std::move(queue_.front());
+        queue_.pop_front();
+        wake_.notify_all();
+      }
+      try {
+        consume_(events);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        failure_ = std::current_exception();
+        queue_.clear();
+        wake_.notify_all();
+        return;
+      }
+    }
+  }
+
+  void Stop() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+  std::function<void(StepEvents&)> consume_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<StepEvents> queue_;
+  bool stop_{false};
+  std::exception_ptr failure_;
+  std::thread thread_;
+};
+
 }  // namespace
 
+nlohmann::ordered_json CpuShares::PerSimSecond(double sim_s) const {
+  const double k = sim_s > 0 ? 1.0 / sim_s : 0.0;
+  return {{"visible_render", k * visible_render_s},     {"visible_formation", k * visible_formation_s},
+          {"thermal_render", k * thermal_render_s},     {"thermal_formation", k * thermal_formation_s},
+          {"estimator", k * estimator_s},               {"physics_control", k * physics_control_s},
+          {"total", k * Total()}};
+}
+
 RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
-                       const ProgressFn& progress, const FinishFn& finish) {
+                       const ProgressFn& progress, const FinishFn& finish, int threads) {
   const fs::path out(out_dir);
   if (fs::exists(out)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
-  FlightLoop loop(scenario);  // loads the models: a bad model throws before any file exists
+  if (threads < 1) throw ConfigError("--threads " + std::to_string(threads) + ": expected 1 or more");
+  FlightLoop loop(scenario, threads);  // loads the models: a bad model throws before any file exists
 
   const fs::path partial = out.string() + ".partial-" + std::to_string(::getpid());
   fs::create_directories(partial);
@@ -130,21 +219,32 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     estimator = std::make_unique<EstimatorRun>(scenario, loop.world().State(), partial);
 
   RunMetrics metrics;
+  metrics.threads = threads;
   double sum_sq_error = 0.0;
   std::int64_t error_count = 0;
   const bool mpc = scenario.params.control.controller == "mpc";
   std::vector<double> mpc_ms;
   int fallbacks = 0;
+  // The frames' side of the run (the filter, frame counts, sample frames and
+  // video), on a thread of its own with more than one thread.
+  CpuShares& cpu = metrics.cpu;
+  StepConsumer consumer(threads > 1, [&](StepEvents& ev) {
+    ev.AwaitFrames();
+    if (estimator) estimator->OnStep(ev);
+    for (const auto& frame : ev.frames) {
+      const bool visible = frame.image.camera == "visible";
+      (visible ? metrics.visible_frames : metrics.thermal_frames) += 1;
+      if (frame.image.frozen) ++metrics.thermal_frozen_frames;
+      (visible ? cpu.visible_render_s : cpu.thermal_render_s) += 1e-3 * frame.render_cpu_ms;
+      (visible ? cpu.visible_formation_s : cpu.thermal_formation_s) += 1e-3 * frame.formation_cpu_ms;
+      write_media(frame);
+    }
+  });
   const auto wall_start = std::chrono::steady_clock::now();
+  const double loop_cpu_start_ms = ThreadCpuMs();
   try {
     while (!loop.done()) {
-      const StepEvents ev = loop.Step();
-      if (estimator) estimator->OnStep(ev);
-      for (const auto& frame : ev.frames) {
-        (frame.image.camera == "visible" ? metrics.visible_frames : metrics.thermal_frames) += 1;
-        if (frame.image.frozen) ++metrics.thermal_frozen_frames;
-        write_media(frame);
-      }
+      StepEvents ev = loop.Step(false);
       if (ev.control) {
         const ControlTick& c = *ev.control;
         if (c.armed) {
@@ -186,9 +286,16 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
         if (progress && m.t_ns % 50'000'000 == 0)
           progress(ToSeconds(loop.time_ns()), ToSeconds(loop.end_ns()));
       }
+      consumer.Push(std::move(ev));
     }
   } catch (const std::exception& e) {
     metrics.status = e.what();
+  }
+  cpu.physics_control_s = 1e-3 * (ThreadCpuMs() - loop_cpu_start_ms);
+  try {
+    consumer.Finish();
+  } catch (const std::exception& e) {
+    if (metrics.status == "ok") metrics.status = e.what();
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
@@ -216,6 +323,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   }
 
   if (estimator) metrics.estimator = estimator->Finish();
+  if (metrics.estimator) cpu.estimator_s = metrics.estimator->estimator_cpu_s;
+  if (threads == 1) cpu.physics_control_s -= cpu.Cameras() + cpu.estimator_s;  // all on this thread
   nlohmann::ordered_json j = {
       {"scenario", scenario.params.name},
       {"seed", scenario.params.seed},
@@ -240,6 +349,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       {"path_length_m", OrNull(metrics.path_length_m)},
       {"grid_path_length_m", OrNull(metrics.grid_path_length_m)},
       {"path_length_ratio", OrNull(metrics.path_length_ratio)},
+      {"threads", threads},
+      {"cpu_s_per_sim_s", metrics.cpu.PerSimSecond(metrics.sim_duration_s)},
   };
   if (metrics.estimator) j.update(metrics.estimator->ToJson());
   WriteText(partial / "metrics.json", j.dump(2) + "\n");

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 
@@ -20,6 +21,23 @@
 #include "scenarios/scenario.h"
 
 namespace murk {
+
+/// Where the CPU time of a run went (s): each camera's render and image
+/// formation (on the thread that did them), the filter, and the loop
+/// (physics, IMU, control and the run's files on the stepping thread).
+struct CpuShares {
+  double visible_render_s{0.0};
+  double visible_formation_s{0.0};
+  double thermal_render_s{0.0};
+  double thermal_formation_s{0.0};
+  double estimator_s{0.0};
+  double physics_control_s{0.0};
+
+  double Cameras() const { return visible_render_s + visible_formation_s + thermal_render_s + thermal_formation_s; }
+  double Total() const { return Cameras() + estimator_s + physics_control_s; }
+  /// Each part per simulated second (CPU s per s, as metrics.json holds it).
+  nlohmann::ordered_json PerSimSecond(double sim_s) const;
+};
 
 struct RunMetrics {
   std::string status{"ok"};  // "ok" or the error that stopped the run
@@ -51,6 +69,8 @@ struct RunMetrics {
   std::optional<double> path_length_ratio;
   // Scenarios with cameras and estimator.ekf.enabled: the filter's scores.
   std::optional<EstimatorMetrics> estimator;
+  int threads{1};
+  CpuShares cpu;
 };
 
 /// Called now and then with the simulated time and the run's end (s).
@@ -63,7 +83,10 @@ using FinishFn = std::function<void(const std::string& folder)>;
 /// Runs `scenario` into `out_dir`.  Throws ConfigError if `out_dir` exists or
 /// the models do not load (nothing is left behind); a failure during the run
 /// is reported in the returned metrics and the bundle is still written.
+/// `threads` 1 runs everything on the caller's thread; more runs each camera
+/// and the filter on threads of their own, with the same files as a result.
 RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
-                       const ProgressFn& progress = nullptr, const FinishFn& finish = nullptr);
+                       const ProgressFn& progress = nullptr, const FinishFn& finish = nullptr,
+                       int threads = 1);
 
 }  // namespace murk

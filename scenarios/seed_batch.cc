@@ -87,7 +87,7 @@ SeedSummary SummarizeSeeds(const std::vector<SeedRun>& runs) {
 std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vector<std::string>& overrides,
                               const std::vector<std::uint64_t>& seeds, const std::string& out_dir,
                               const std::function<void(std::size_t, double, double)>& progress,
-                              const FinishFn& finish) {
+                              const FinishFn& finish, int threads) {
   if (seeds.empty()) throw ConfigError("--seeds: no seed to run");
   if (fs::exists(out_dir)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
   std::vector<Scenario> scenarios;
@@ -103,7 +103,7 @@ std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vecto
   for (std::size_t i = 0; i < seeds.size(); ++i) {
     const ProgressFn one = progress ? ProgressFn([&, i](double t, double end) { progress(i, t, end); }) : nullptr;
     runs.push_back({seeds[i], RunScenario(scenarios[i], (partial / ("seed-" + std::to_string(seeds[i]))).string(),
-                                          one, finish)});
+                                          one, finish, threads)});
   }
   nlohmann::ordered_json j;
   j["scenario"] = scenarios.front().params.name;

@@ -49,10 +49,11 @@ SeedSummary SummarizeSeeds(const std::vector<SeedRun>& runs);
 /// Loads `scenario_file` with `overrides` plus seed=S for every seed first
 /// (a bad file or override fails before anything is run or written), then
 /// runs them one after the other.  Throws ConfigError if `out_dir` exists.
-/// `progress` gets the seed's index with the run's times.
+/// `progress` gets the seed's index with the run's times; `threads` as for
+/// RunScenario.
 std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vector<std::string>& overrides,
                               const std::vector<std::uint64_t>& seeds, const std::string& out_dir,
                               const std::function<void(std::size_t, double, double)>& progress = nullptr,
-                              const FinishFn& finish = nullptr);
+                              const FinishFn& finish = nullptr, int threads = 1);
 
 }  // namespace murk

@@ -1,18 +1,146 @@
 #include "sim/camera_system.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <thread>
+
+#include "models/cpu_clock.h"
 
 namespace murk::sim {
+
+// One camera's renderer and the queue of its work.  Concurrent: a thread of
+// its own runs the work in order, with a renderer made on that thread;
+// otherwise the work runs at once on the caller's thread.  Scenes come from
+// a small pool, so the physics runs at most that many frames ahead.
+class CameraLane {
+ public:
+  using Job = std::function<CameraFrame(Renderer&, RenderScene&)>;
+
+  CameraLane(const mjModel_* model, RenderView largest, bool shadows, bool concurrent)
+      : concurrent_(concurrent) {
+    for (int i = 0; i < (concurrent ? kScenes : 1); ++i) {
+      scenes_.push_back(std::make_unique<RenderScene>(model));
+      free_.push_back(scenes_.back().get());
+    }
+    if (!concurrent_) {
+      renderer_ = std::make_unique<Renderer>(model, largest.width, largest.height, shadows);
+      return;
+    }
+    // The renderer (its OSMesa context) is made on the lane's thread; a
+    // failure there is the constructor's.
+    std::promise<void> ready;
+    std::future<void> made = ready.get_future();
+    thread_ = std::thread([this, model, largest, shadows, &ready] {
+      try {
+        renderer_ = std::make_unique<Renderer>(model, largest.width, largest.height, shadows);
+        ready.set_value();
+      } catch (...) {
+        ready.set_exception(std::current_exception());
+        return;
+      }
+      Work();
+    });
+    try {
+      made.get();
+    } catch (...) {
+      thread_.join();
+      throw;
+    }
+  }
+
+  ~CameraLane() {
+    if (!thread_.joinable()) return;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    wake_.notify_all();
+    thread_.join();
+  }
+
+  /// Takes the scene of the world now and queues `job` to render and form
+  /// a frame from it.
+  std::future<CameraFrame> Submit(const World& world, Job job) {
+    RenderScene* scene = AcquireScene();
+    scene->Update(world.model(), world.data());
+    auto promise = std::make_shared<std::promise<CameraFrame>>();
+    std::future<CameraFrame> frame = promise->get_future();
+    Post([this, scene, promise, job = std::move(job)] {
+      try {
+        promise->set_value(job(*renderer_, *scene));
+      } catch (...) {
+        promise->set_exception(std::current_exception());
+      }
+      ReleaseScene(scene);
+    });
+    return frame;
+  }
+
+  /// Queues `task` after the work already in the lane.
+  void Post(std::function<void()> task) {
+    if (!concurrent_) {
+      task();
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      queue_.push_back(std::move(task));
+    }
+    wake_.notify_all();
+  }
+
+ private:
+  static constexpr int kScenes = 3;
+
+  void Work() {
+    while (true) {
+      std::function<void()> task;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
+        if (queue_.empty()) return;  // stopped, and nothing left to do
+        task = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      task();
+    }
+  }
+
+  RenderScene* AcquireScene() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    wake_.wait(lock, [&] { return !free_.empty(); });
+    RenderScene* scene = free_.back();
+    free_.pop_back();
+    return scene;
+  }
+
+  void ReleaseScene(RenderScene* scene) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      free_.push_back(scene);
+    }
+    wake_.notify_all();
+  }
+
+  const bool concurrent_;
+  std::unique_ptr<Renderer> renderer_;
+  std::vector<std::unique_ptr<RenderScene>> scenes_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::function<void()>> queue_;
+  std::vector<RenderScene*> free_;
+  bool stop_{false};
+  std::thread thread_;
+};
+
 namespace {
 
 std::int64_t FrameTime(std::int64_t k, double rate_hz) {
   return static_cast<std::int64_t>(std::llround(static_cast<double>(k) * 1e9 / rate_hz));
-}
-
-double MsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 std::uint64_t Mix(std::uint64_t seed, std::uint64_t stream) {
@@ -21,31 +149,31 @@ std::uint64_t Mix(std::uint64_t seed, std::uint64_t stream) {
   return z ^ (z >> 27);
 }
 
-int MaxRenderSize(const CameraRig& rig, bool width) {
-  const CameraGeometry v(rig.visible.intrinsics), t(rig.thermal.intrinsics);
-  return width ? std::max(v.render_view().width, t.render_view().width)
-               : std::max(v.render_view().height, t.render_view().height);
-}
-
 }  // namespace
 
 CameraSystem::CameraSystem(const World& world, const CameraRig& rig,
                            const ObscurantParams& obscurants, const ThermalMaterialTable& materials,
-                           const RenderParams& render, std::uint64_t seed)
-    : rig_(rig),
-      render_params_(render),
-      renderer_(world.model(), MaxRenderSize(rig, true), MaxRenderSize(rig, false), render.shadows) {
-  if (rig.visible.enabled) visible_ = std::make_unique<VisibleCamera>(rig.visible, Mix(seed, 1));
+                           const RenderParams& render, std::uint64_t seed, bool concurrent)
+    : rig_(rig), render_params_(render), concurrent_(concurrent) {
+  if (rig.visible.enabled) {
+    visible_ = std::make_unique<VisibleCamera>(rig.visible, Mix(seed, 1));
+    visible_lane_ = std::make_unique<CameraLane>(world.model(), visible_->geometry().render_view(),
+                                                 render.shadows, concurrent);
+  }
   if (rig.thermal.enabled) {
     std::vector<ThermalMaterial> per_geom;
     for (int g = 0; g < world.geom_count(); ++g) per_geom.push_back(materials.Find(world.GeomMaterial(g)));
     thermal_ = std::make_unique<ThermalCamera>(rig.thermal, materials.air_temperature_c,
                                                std::move(per_geom), Mix(seed, 2));
+    thermal_lane_ = std::make_unique<CameraLane>(world.model(), thermal_->geometry().render_view(),
+                                                 render.shadows, concurrent);
   }
   if (obscurants.fog.enabled) fog_ = std::make_unique<FogField>(obscurants.fog, Mix(seed, 3));
-  if (obscurants.dust.enabled) dust_ = std::make_unique<DustCloud>(obscurants.dust, Mix(seed, 4));
+  if (obscurants.dust.enabled) dust_ = std::make_shared<DustCloud>(obscurants.dust, Mix(seed, 4));
   dust_t_ns_ = world.time_ns();
 }
+
+CameraSystem::~CameraSystem() = default;
 
 Eigen::Isometry3d CameraSystem::T_W_C(const World& world, const CameraMount& mount) const {
   const VehicleState s = world.State();
@@ -60,7 +188,6 @@ ImagingConditions CameraSystem::Conditions(const World& world, const CameraMount
   c.T_W_C = T_W_C(world, mount);
   c.t_s = ToSeconds(world.time_ns());
   c.fog = fog_.get();
-  c.dust = dust_.get();
   c.led = world.Light(render_params_.led_light);
   c.dust_free = dust_free_twins_;
   return c;
@@ -79,51 +206,88 @@ void CameraSystem::AdvanceDust(const World& world) {
   }
 }
 
+std::shared_ptr<const DustCloud> CameraSystem::DustNow() const {
+  if (!dust_) return nullptr;
+  if (!concurrent_) return dust_;
+  return std::make_shared<const DustCloud>(*dust_);
+}
+
+PendingFrame CameraSystem::Start(const World& world, const std::string& camera, const CameraMount& mount,
+                                 CameraLane& lane, const std::shared_ptr<const DustCloud>& dust,
+                                 RenderFn render, FormFn form) {
+  ImagingConditions c = Conditions(world, mount);
+  const std::int64_t t_ns = world.time_ns();
+  return {camera, lane.Submit(world, [c, dust, t_ns, render, form](Renderer& r, RenderScene& scene) {
+            // The dust as it was at the frame's tick; CPU times of both stages.
+            ImagingConditions with_dust = c;
+            with_dust.dust = dust.get();
+            const double start_ms = ThreadCpuMs();
+            cv::Mat image, depth;
+            render(r, scene, with_dust, t_ns, &image, &depth);
+            const double rendered_ms = ThreadCpuMs();
+            CameraFrame frame = form(image, depth, with_dust, t_ns);
+            frame.render_cpu_ms = rendered_ms - start_ms;
+            frame.formation_cpu_ms = ThreadCpuMs() - rendered_ms;
+            return frame;
+          })};
+}
+
+PendingFrame CameraSystem::StartVisible(const World& world, const std::shared_ptr<const DustCloud>& dust) {
+  return Start(
+      world, "visible", rig_.visible.mount, *visible_lane_, dust,
+      [this](Renderer& r, RenderScene& scene, const ImagingConditions& c, std::int64_t, cv::Mat* rgb, cv::Mat* depth) {
+        RenderView view = visible_->geometry().render_view();
+        view.T_W_C = c.T_W_C;
+        r.RenderColor(scene, view, rgb, depth);
+      },
+      [this](const cv::Mat& rgb, const cv::Mat& depth, const ImagingConditions& c, std::int64_t t_ns) {
+        return visible_->Form(rgb, depth, c, t_ns);
+      });
+}
+
+PendingFrame CameraSystem::StartThermal(const World& world, const std::shared_ptr<const DustCloud>& dust) {
+  return Start(
+      world, "thermal", rig_.thermal.mount, *thermal_lane_, dust,
+      [this](Renderer& r, RenderScene& scene, const ImagingConditions& c, std::int64_t t_ns, cv::Mat* ids,
+             cv::Mat* depth) {
+        if (thermal_->Frozen(t_ns)) return;  // a frozen frame needs no render
+        RenderView view = thermal_->geometry().render_view();
+        view.T_W_C = c.T_W_C;
+        r.RenderGeomIds(scene, view, ids, depth);
+      },
+      [this](const cv::Mat& ids, const cv::Mat& depth, const ImagingConditions& c, std::int64_t t_ns) {
+        return thermal_->Form(ids, depth, c, t_ns);
+      });
+}
+
 CameraFrame CameraSystem::CaptureVisible(const World& world) {
   AdvanceDust(world);
-  const ImagingConditions c = Conditions(world, rig_.visible.mount);
-  RenderView view = visible_->geometry().render_view();
-  view.T_W_C = c.T_W_C;
-  cv::Mat rgb, depth;
-  auto start = std::chrono::steady_clock::now();
-  renderer_.RenderColor(world.model(), world.data(), view, &rgb, &depth);
-  visible_timing_.render_ms = MsSince(start);
-  start = std::chrono::steady_clock::now();
-  CameraFrame f = visible_->Form(rgb, depth, c, world.time_ns());
-  visible_timing_.formation_ms = MsSince(start);
-  return f;
+  return StartVisible(world, DustNow()).frame.get();
 }
 
 CameraFrame CameraSystem::CaptureThermal(const World& world) {
   AdvanceDust(world);
-  const ImagingConditions c = Conditions(world, rig_.thermal.mount);
-  auto start = std::chrono::steady_clock::now();
-  cv::Mat ids, depth;
-  if (!thermal_->Frozen(world.time_ns())) {  // a frozen frame needs no render
-    RenderView view = thermal_->geometry().render_view();
-    view.T_W_C = c.T_W_C;
-    renderer_.RenderGeomIds(world.model(), world.data(), view, &ids, &depth);
-  }
-  thermal_timing_.render_ms = MsSince(start);
-  start = std::chrono::steady_clock::now();
-  CameraFrame f = thermal_->Form(ids, depth, c, world.time_ns());
-  thermal_timing_.formation_ms = MsSince(start);
-  return f;
+  return StartThermal(world, DustNow()).frame.get();
 }
 
 void CameraSystem::ForceFfc(std::int64_t t_ns) {
-  if (thermal_) thermal_->ForceFfc(t_ns);
+  if (thermal_) thermal_lane_->Post([this, t_ns] { thermal_->ForceFfc(t_ns); });
 }
 
-std::vector<CameraFrame> CameraSystem::Step(const World& world) {
-  std::vector<CameraFrame> frames;
+std::vector<PendingFrame> CameraSystem::Step(const World& world) {
+  std::vector<PendingFrame> frames;
   const std::int64_t t = world.time_ns();
-  if (visible_ && t >= FrameTime(visible_frames_, rig_.visible.rate_hz)) {
-    frames.push_back(CaptureVisible(world));
+  const bool visible_due = visible_ && t >= FrameTime(visible_frames_, rig_.visible.rate_hz);
+  const bool thermal_due = thermal_ && t >= FrameTime(thermal_frames_, rig_.thermal.rate_hz);
+  if (!visible_due && !thermal_due) return frames;
+  AdvanceDust(world);
+  const std::shared_ptr<const DustCloud> dust = DustNow();  // one copy for both cameras
+  if (visible_due) {
+    frames.push_back(StartVisible(world, dust));
     while (FrameTime(visible_frames_, rig_.visible.rate_hz) <= t) ++visible_frames_;
   }
-  if (thermal_ && t >= FrameTime(thermal_frames_, rig_.thermal.rate_hz)) {
-    frames.push_back(CaptureThermal(world));
+  if (thermal_due) {
+    frames.push_back(StartThermal(world, dust));
     while (FrameTime(thermal_frames_, rig_.thermal.rate_hz) <= t) ++thermal_frames_;
   }
   return frames;

@@ -12,13 +12,39 @@
 
 namespace murk::sim {
 
+struct RenderScene::Impl {
+  mjvScene scene;
+  mjvOption option;
+  mjvCamera camera;
+  bool made{false};
+
+  ~Impl() {
+    if (made) mjv_freeScene(&scene);
+  }
+};
+
+RenderScene::RenderScene(const mjModel* model) : impl_(std::make_unique<Impl>()) {
+  InstallMujocoErrorHandlers();
+  mjv_defaultScene(&impl_->scene);
+  mjv_makeScene(model, &impl_->scene, 20000);
+  impl_->made = true;
+  mjv_defaultOption(&impl_->option);
+  impl_->option.geomgroup[Renderer::kHiddenGroup] = 0;
+  mjv_defaultCamera(&impl_->camera);
+}
+
+RenderScene::~RenderScene() = default;
+
+void RenderScene::Update(const mjModel* model, const mjData* data) {
+  mjv_updateScene(model, const_cast<mjData*>(data), &impl_->option, nullptr, &impl_->camera, mjCAT_ALL,
+                  &impl_->scene);
+}
+
 struct Renderer::Impl {
   OSMesaContext gl{nullptr};
   std::vector<unsigned char> gl_buffer;
   mjModel* model{nullptr};  // a copy for the render context: offscreen size, no samples
-  mjvScene scene;
-  mjvOption option;
-  mjvCamera camera;
+  std::unique_ptr<RenderScene> live;  // for renders of the live model and data
   mjrContext context;
   std::vector<unsigned char> rgb;
   std::vector<float> depth;
@@ -28,15 +54,11 @@ struct Renderer::Impl {
   // Frees whatever the constructor got to, also when it threw half-way.
   ~Impl() {
     if (context_made) mjr_freeContext(&context);
-    if (model) {
-      mjv_freeScene(&scene);
-      mj_deleteModel(model);
-    }
+    if (model) mj_deleteModel(model);
     if (gl) OSMesaDestroyContext(gl);
   }
 
-  void Render(const mjModel* live, const mjData* data, const RenderView& view, bool segment,
-              cv::Mat* color, cv::Mat* depth_m);
+  void Render(mjvScene& scene, const RenderView& view, bool segment, cv::Mat* color, cv::Mat* depth_m);
 };
 
 Renderer::Renderer(const mjModel* model, int max_width, int max_height, bool shadows)
@@ -52,15 +74,11 @@ Renderer::Renderer(const mjModel* model, int max_width, int max_height, bool sha
   if (!OSMesaMakeCurrent(r.gl, r.gl_buffer.data(), GL_UNSIGNED_BYTE, 64, 64))
     throw MujocoError("osmesa: cannot make the OpenGL context current");
 
-  mjv_defaultScene(&r.scene);  // freeable from here on
   r.model = mj_copyModel(nullptr, model);
   r.model->vis.global.offwidth = std::max(max_width, 64);
   r.model->vis.global.offheight = std::max(max_height, 64);
   r.model->vis.quality.offsamples = 0;
-  mjv_makeScene(r.model, &r.scene, 20000);
-  mjv_defaultOption(&r.option);
-  r.option.geomgroup[kHiddenGroup] = 0;
-  mjv_defaultCamera(&r.camera);
+  r.live = std::make_unique<RenderScene>(model);
   mjr_defaultContext(&r.context);
   mjr_makeContext(r.model, &r.context, mjFONTSCALE_100);
   r.context_made = true;
@@ -71,15 +89,13 @@ Renderer::Renderer(const mjModel* model, int max_width, int max_height, bool sha
 
 Renderer::~Renderer() = default;
 
-void Renderer::Impl::Render(const mjModel* live, const mjData* data, const RenderView& view,
-                            bool segment, cv::Mat* color, cv::Mat* depth_m) {
-  // Several renderers may live in one process (tests): make this one's
+void Renderer::Impl::Render(mjvScene& scene, const RenderView& view, bool segment, cv::Mat* color,
+                            cv::Mat* depth_m) {
+  // Several renderers may live in one thread (tests): make this one's
   // context current before drawing.
   if (OSMesaGetCurrentContext() != gl &&
       !OSMesaMakeCurrent(gl, gl_buffer.data(), GL_UNSIGNED_BYTE, 64, 64))
     throw MujocoError("osmesa: cannot make the OpenGL context current");
-  // The scene from the live model (its light switches) and data.
-  mjv_updateScene(live, const_cast<mjData*>(data), &option, nullptr, &camera, mjCAT_ALL, &scene);
   scene.flags[mjRND_SHADOW] = shadows && !segment;
   scene.flags[mjRND_FOG] = 0;
   scene.flags[mjRND_HAZE] = 0;
@@ -150,14 +166,24 @@ void Renderer::Impl::Render(const mjModel* live, const mjData* data, const Rende
   }
 }
 
+void Renderer::RenderColor(RenderScene& scene, const RenderView& view, cv::Mat* rgb, cv::Mat* depth_m) {
+  impl_->Render(scene.impl_->scene, view, false, rgb, depth_m);
+}
+
+void Renderer::RenderGeomIds(RenderScene& scene, const RenderView& view, cv::Mat* geom_id, cv::Mat* depth_m) {
+  impl_->Render(scene.impl_->scene, view, true, geom_id, depth_m);
+}
+
 void Renderer::RenderColor(const mjModel* model, const mjData* data, const RenderView& view,
                            cv::Mat* rgb, cv::Mat* depth_m) {
-  impl_->Render(model, data, view, false, rgb, depth_m);
+  impl_->live->Update(model, data);
+  RenderColor(*impl_->live, view, rgb, depth_m);
 }
 
 void Renderer::RenderGeomIds(const mjModel* model, const mjData* data, const RenderView& view,
                              cv::Mat* geom_id, cv::Mat* depth_m) {
-  impl_->Render(model, data, view, true, geom_id, depth_m);
+  impl_->live->Update(model, data);
+  RenderGeomIds(*impl_->live, view, geom_id, depth_m);
 }
 
 }  // namespace murk::sim

@@ -1,7 +1,11 @@
 // Headless offscreen rendering of the MuJoCo scene through OSMesa (software
 // OpenGL: no display, no GPU).  A Renderer owns an OSMesa context (made
 // current for each render) and MuJoCo's offscreen framebuffer; multisampling
-// is off.
+// is off.  A RenderScene is the scene of one instant (MuJoCo's mjvScene:
+// geom poses, lights switched on or off), taken from the model and data on
+// the thread that steps the physics; a renderer may draw it later, on
+// another thread, while the physics goes on.  Each thread renders with a
+// Renderer of its own (an OSMesa context is current on one thread).
 //
 // A RenderView is an ideal pinhole with square pixels (focal f_px, principal
 // point cx, cy; pixel centres at integers) at pose T_W_C (C: x right, y down,
@@ -34,6 +38,23 @@ struct RenderView {
   double far_m{200.0};
 };
 
+/// The geometry and lights of one instant, ready to render.
+class RenderScene {
+ public:
+  explicit RenderScene(const mjModel_* model);
+  ~RenderScene();
+  RenderScene(const RenderScene&) = delete;
+  RenderScene& operator=(const RenderScene&) = delete;
+
+  /// Takes the scene from the live model (its light switches) and data.
+  void Update(const mjModel_* model, const mjData_* data);
+
+ private:
+  friend class Renderer;
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 class Renderer {
  public:
   /// Creates the OSMesa context and MuJoCo's render context for `model`,
@@ -45,11 +66,15 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   /// RGB (CV_8UC3, top row first) and metric Z depth (CV_32F, m; far_m where
-  /// nothing is hit).
-  void RenderColor(const mjModel_* model, const mjData_* data, const RenderView& view,
-                   cv::Mat* rgb, cv::Mat* depth_m);
+  /// nothing is hit) of `scene`.
+  void RenderColor(RenderScene& scene, const RenderView& view, cv::Mat* rgb, cv::Mat* depth_m);
 
   /// Model geom id per pixel (CV_32S; −1 for none or a non-geom) and depth.
+  void RenderGeomIds(RenderScene& scene, const RenderView& view, cv::Mat* geom_id, cv::Mat* depth_m);
+
+  /// The same of the live model and data now (a scene of the renderer's own).
+  void RenderColor(const mjModel_* model, const mjData_* data, const RenderView& view,
+                   cv::Mat* rgb, cv::Mat* depth_m);
   void RenderGeomIds(const mjModel_* model, const mjData_* data, const RenderView& view,
                      cv::Mat* geom_id, cv::Mat* depth_m);
 

@@ -48,6 +48,9 @@ struct CameraFrame {
   cv::Mat dust_label;
   cv::Mat depth_m;
   Image dust_free;  // empty unless asked for and dust is on
+  // CPU time of the thread that formed it (sim/camera_system.h), ms.
+  double render_cpu_ms{0.0};
+  double formation_cpu_ms{0.0};
 };
 
 class VisibleCamera {

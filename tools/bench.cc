@@ -3,7 +3,10 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <unistd.h>
+
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -14,9 +17,11 @@
 #include "controller/linear_mpc.h"
 #include "controller/path_planner.h"
 #include "scenarios/flight_loop.h"
+#include "scenarios/runner.h"
 #include "scenarios/scenario.h"
 #include "sim/camera_system.h"
 #include "sim/image_view.h"
+#include "sim/renderer.h"
 #include "estimator/entropy_mask.h"
 #include "estimator/feature_candidates.h"
 #include <opencv2/features2d.hpp>
@@ -48,14 +53,14 @@ void MsPerIteration(benchmark::State& state, const char* name) {
 // Each iteration flies one simulated second of the scenario (a fresh loop,
 // untimed, when it ends), so the iteration rate is the real-time factor:
 // sets the counter real_time_factor, returns the physics steps per iteration.
-std::int64_t FlySimulatedSeconds(const Scenario& scenario, benchmark::State& state) {
-  auto loop = std::make_unique<FlightLoop>(scenario);
+std::int64_t FlySimulatedSeconds(const Scenario& scenario, benchmark::State& state, int threads = 1) {
+  auto loop = std::make_unique<FlightLoop>(scenario, threads);
   const std::int64_t steps = ToNanoseconds(1.0) / loop->world().timestep_ns();
   for (auto _ : state) {
     for (std::int64_t i = 0; i < steps; ++i) {
       if (loop->done()) {
         state.PauseTiming();
-        loop = std::make_unique<FlightLoop>(scenario);
+        loop = std::make_unique<FlightLoop>(scenario, threads);
         state.ResumeTiming();
       }
       benchmark::DoNotOptimize(loop->Step());
@@ -66,10 +71,10 @@ std::int64_t FlySimulatedSeconds(const Scenario& scenario, benchmark::State& sta
   return steps;
 }
 
-int Finish(const Reporter& reporter, const std::string& json_file) {
+int Finish(const std::map<std::string, double>& figures, const std::string& json_file) {
   nlohmann::ordered_json j;
   std::printf("\n%-24s %12s\n", "figure", "value");
-  for (const auto& [name, value] : reporter.figures) {
+  for (const auto& [name, value] : figures) {
     std::printf("%-24s %12.6g\n", name.c_str(), value);
     j[name] = value;
   }
@@ -97,15 +102,16 @@ int BenchPhysics(const std::string& scenario_file, const std::string& json_file)
   Reporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::ClearRegisteredBenchmarks();
-  return Finish(reporter, json_file);
+  return Finish(reporter.figures, json_file);
 }
 
-int BenchRender(const std::string& scenario_file, const std::string& json_file) {
+int BenchRender(const std::string& scenario_file, const std::string& json_file, int threads) {
   const Scenario scenario = LoadScenario(scenario_file, {});
   if (!scenario.params.HasCameras())
     throw ConfigError(scenario_file + ": sensors.rig: the scenario has no cameras to benchmark");
-  // One loop flown to 3 s (dust lifted, exposure settled) for the per-frame figures.
-  FlightLoop loop(scenario);
+  // One loop flown to 3 s (dust lifted, exposure settled) for the per-frame
+  // figures, and a renderer of the bench's own for the bare renders.
+  FlightLoop loop(scenario, threads);
   while (loop.time_ns() < ToNanoseconds(3.0) && !loop.done()) loop.Step();
   sim::CameraSystem& cams = *loop.cameras();
   auto bare_view = [&](const sim::CameraGeometry& g, const CameraMount& mount) {
@@ -124,6 +130,8 @@ int BenchRender(const std::string& scenario_file, const std::string& json_file) 
     MsPerIteration(state, name);
   };
   const CameraRig rig = scenario.rig();
+  sim::Renderer bare(loop.world().model(), std::max(rig.visible.intrinsics.width, rig.thermal.intrinsics.width),
+                     std::max(rig.visible.intrinsics.height, rig.thermal.intrinsics.height), scenario.params.render.shadows);
   cv::Mat a, b;
   if (cams.visible_enabled()) {
     benchmark::RegisterBenchmark("render/visible_full", [&](benchmark::State& st) {
@@ -131,7 +139,7 @@ int BenchRender(const std::string& scenario_file, const std::string& json_file) 
     })->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark("render/visible_bare", [&](benchmark::State& st) {
       const sim::RenderView v = bare_view(cams.visible()->geometry(), rig.visible.mount);
-      per_frame(st, "visible_bare_ms", [&] { cams.renderer().RenderColor(loop.world().model(), loop.world().data(), v, &a, &b); });
+      per_frame(st, "visible_bare_ms", [&] { bare.RenderColor(loop.world().model(), loop.world().data(), v, &a, &b); });
     })->Unit(benchmark::kMillisecond)->UseRealTime();
   }
   if (cams.thermal_enabled()) {
@@ -140,11 +148,11 @@ int BenchRender(const std::string& scenario_file, const std::string& json_file) 
     })->Unit(benchmark::kMillisecond)->UseRealTime();
     benchmark::RegisterBenchmark("render/thermal_bare", [&](benchmark::State& st) {
       const sim::RenderView v = bare_view(cams.thermal()->geometry(), rig.thermal.mount);
-      per_frame(st, "thermal_bare_ms", [&] { cams.renderer().RenderColor(loop.world().model(), loop.world().data(), v, &a, &b); });
+      per_frame(st, "thermal_bare_ms", [&] { bare.RenderColor(loop.world().model(), loop.world().data(), v, &a, &b); });
     })->Unit(benchmark::kMillisecond)->UseRealTime();
   }
   benchmark::RegisterBenchmark("sim/cameras_at_full_rate", [&](benchmark::State& st) {
-    FlySimulatedSeconds(scenario, st);
+    FlySimulatedSeconds(scenario, st, threads);
   })->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
   Reporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
@@ -152,7 +160,42 @@ int BenchRender(const std::string& scenario_file, const std::string& json_file) 
   auto& f = reporter.figures;
   if (f.count("visible_ms") && f.count("thermal_ms"))
     f["overhead_ratio"] = std::max(f["visible_ms"] / f["visible_bare_ms"], f["thermal_ms"] / f["thermal_bare_ms"]);
-  return Finish(reporter, json_file);
+  return Finish(reporter.figures, json_file);
+}
+
+int BenchLoop(const std::string& scenario_file, const std::string& json_file, int threads) {
+  const Scenario scenario = LoadScenario(scenario_file, {});
+  char scratch_template[] = "/tmp/murk-bench-loop-XXXXXX";
+  if (!::mkdtemp(scratch_template)) throw std::runtime_error("cannot make a scratch folder in /tmp");
+  const std::filesystem::path scratch(scratch_template);
+  RunMetrics m;
+  try {
+    m = RunScenario(scenario, (scratch / "run").string(), nullptr, nullptr, threads);
+  } catch (...) {
+    std::filesystem::remove_all(scratch);
+    throw;
+  }
+  std::filesystem::remove_all(scratch);
+  if (m.status != "ok") throw std::runtime_error(scenario_file + ": the flight failed: " + m.status);
+
+  std::map<std::string, double> figures;
+  figures["real_time_factor"] = m.real_time_factor;
+  figures["threads"] = threads;
+  figures["sim_duration_s"] = m.sim_duration_s;
+  const nlohmann::ordered_json per_s = m.cpu.PerSimSecond(m.sim_duration_s);
+  std::printf("%s, %d thread%s: %.1f s simulated in %.1f s, real-time factor %.2f\n\n", scenario.params.name.c_str(),
+              threads, threads == 1 ? "" : "s", m.sim_duration_s, m.wall_time_s, m.real_time_factor);
+  std::printf("%-20s %14s %8s\n", "part", "CPU s per s", "share");
+  const double total = per_s["total"].get<double>();
+  for (const auto& [part, value] : per_s.items()) {
+    const double v = value.get<double>();
+    figures["cpu_" + part] = v;
+    if (part == "total") continue;
+    figures["share_" + part] = total > 0 ? v / total : 0.0;
+    std::printf("%-20s %14.3f %7.1f%%\n", part.c_str(), v, total > 0 ? 100.0 * v / total : 0.0);
+  }
+  std::printf("%-20s %14.3f\n", "total", total);
+  return Finish(figures, json_file);
 }
 
 int BenchControl(const std::string& scenario_file, const std::string& json_file) {
@@ -213,7 +256,7 @@ int BenchControl(const std::string& scenario_file, const std::string& json_file)
   Reporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::ClearRegisteredBenchmarks();
-  return Finish(reporter, json_file);
+  return Finish(reporter.figures, json_file);
 }
 
 int BenchMask(const std::string& scenario_file, const std::string& json_file) {
@@ -256,7 +299,7 @@ int BenchMask(const std::string& scenario_file, const std::string& json_file) {
   auto& f = reporter.figures;
   f["mask_over_fast"] = f["mask_ms"] / f["fast_ms"];
   f["mask_and_corners_over_fast"] = f["mask_and_corners_ms"] / f["fast_ms"];
-  return Finish(reporter, json_file);
+  return Finish(reporter.figures, json_file);
 }
 
 }  // namespace murk::tools

@@ -15,7 +15,14 @@ int BenchPhysics(const std::string& scenario_file, const std::string& json_file)
 /// and of a bare MuJoCo render of the same view, their ratio (the larger
 /// of the two cameras' as overhead_ratio), and the real-time factor of the
 /// scenario with both cameras at their rates.
-int BenchRender(const std::string& scenario_file, const std::string& json_file);
+int BenchRender(const std::string& scenario_file, const std::string& json_file, int threads);
+
+/// The whole scenario flown as `murk run` flies it (physics, both cameras,
+/// obscurants, mask, filter, controller, the run's files) on `threads`
+/// threads, into a scratch folder removed afterwards.  Figures:
+/// real_time_factor (simulated s per wall s) and, per part, its CPU s per
+/// simulated s (cpu_<part>) and its share of all the CPU (share_<part>).
+int BenchLoop(const std::string& scenario_file, const std::string& json_file, int threads);
 /// The linear MPC's update (figure-8 reference) and the planner's time to a
 /// first solution in `scenario_file`'s world (a goal mission).  Figures:
 /// mpc_ms_median, mpc_ms_p99, mpc_cpu_fraction (at control.rate_hz),

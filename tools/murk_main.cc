@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,7 @@
 #include <iostream>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "models/config.h"
@@ -36,10 +38,10 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: murk run SCENARIO [--out DIR] [--seed N | --seeds 1-5] [--set key=value]...\n"
+    "usage: murk run SCENARIO [--out DIR] [--seed N | --seeds 1-5] [--set key=value]... [--threads N]\n"
     "       murk render SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
     "       murk mask SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
-    "       murk bench physics|control|render|mask [--scenario FILE] [--json FILE]\n"
+    "       murk bench physics|control|render|mask|loop [--scenario FILE] [--json FILE] [--threads N]\n"
     "       murk identify [--vehicle FILE] [--amplitude RAD]\n";
 
 struct UsageError : std::runtime_error {
@@ -50,6 +52,24 @@ std::string TakeValue(const std::vector<std::string>& args, std::size_t& i) {
   if (i + 1 >= args.size()) throw UsageError(args[i] + " needs a value");
   return args[++i];
 }
+
+// --threads N: a whole number from 1 to 64.
+int ParseThreads(const std::string& text) {
+  char* end = nullptr;
+  const long n = std::strtol(text.c_str(), &end, 10);
+  if (end == text.c_str() || *end != '\0' || n < 1 || n > 64)
+    throw UsageError("--threads " + text + ": expected a whole number from 1 to 64");
+  return static_cast<int>(n);
+}
+
+// The default thread count: the machine's cores.
+int DefaultThreads() { return std::max(1u, std::thread::hardware_concurrency()); }
+
+// murk runs its render threads itself (a thread per camera, or one thread in
+// all with --threads 1): llvmpipe renders on the calling thread instead of
+// starting threads of its own for every OpenGL context.  Must be set before
+// the first context; a value in the environment wins.
+void RenderOnCallingThreads() { setenv("LP_NUM_THREADS", "0", /*overwrite=*/0); }
 
 std::string DefaultOutDir(const std::string& name) {
   const std::time_t now = std::time(nullptr);
@@ -108,6 +128,7 @@ struct ScenarioArgs {
   double time_s{-1.0};
   std::optional<std::string> seeds;  // run only: --seeds LIST
   bool seed_given{false};
+  int threads{DefaultThreads()};      // run only: --threads N
 };
 
 ScenarioArgs ParseScenarioArgs(const std::vector<std::string>& args, bool with_time) {
@@ -130,6 +151,8 @@ ScenarioArgs ParseScenarioArgs(const std::vector<std::string>& args, bool with_t
       r.seed_given = true;
     } else if (!with_time && a == "--seeds") {
       r.seeds = TakeValue(args, i);
+    } else if (!with_time && a == "--threads") {
+      r.threads = ParseThreads(TakeValue(args, i));
     } else if (a == "--set") {
       overrides.push_back(TakeValue(args, i));
     } else if (a.rfind("--", 0) == 0) {
@@ -174,7 +197,7 @@ int RunBatch(const ScenarioArgs& a) {
     runs = murk::RunSeeds(
         a.scenario_file, a.overrides, seeds, out_dir,
         [&](std::size_t i, double t, double end) { progress(static_cast<double>(i) * end + t, seeds.size() * end); },
-        WriteReport);
+        WriteReport, a.threads);
   }
   std::printf("%s/seeds.json\n  seed  status  drift %%   ATE m   NEES  diverged\n", out_dir.c_str());
   for (const murk::SeedRun& r : runs) {
@@ -197,6 +220,7 @@ int RunBatch(const ScenarioArgs& a) {
 
 int Run(const std::vector<std::string>& args) {
   const ScenarioArgs a = ParseScenarioArgs(args, false);
+  RenderOnCallingThreads();
   if (a.seeds) return RunBatch(a);
   const murk::Scenario scenario = murk::LoadScenario(a.scenario_file, a.overrides);
   std::string out_dir = a.out_dir.empty() ? DefaultOutDir(scenario.params.name) : a.out_dir;
@@ -204,7 +228,7 @@ int Run(const std::vector<std::string>& args) {
   {
     ProgressLine progress;
     m = murk::RunScenario(
-        scenario, out_dir, [&](double t, double end) { progress(t, end); }, WriteReport);
+        scenario, out_dir, [&](double t, double end) { progress(t, end); }, WriteReport, a.threads);
   }
   std::printf("%s/report.html: %s\n", out_dir.c_str(), m.status.c_str());
   std::printf("  tracking_rmse_m   %.4f\n  max_tilt_deg      %.2f\n  landed            %s\n"
@@ -216,24 +240,29 @@ int Run(const std::vector<std::string>& args) {
 }
 
 int Bench(const std::vector<std::string>& args) {
-  if (args.size() < 2) throw UsageError("bench needs a target: physics, control, render, mask");
+  if (args.size() < 2) throw UsageError("bench needs a target: physics, control, render, mask, loop");
   const std::string target = args[1];
+  const bool camera_target = target == "render" || target == "mask" || target == "loop";
   std::string scenario_file =
       std::string(MURK_SOURCE_DIR) +
-      (target == "render" || target == "mask" ? "/scenarios/mine_dust.yaml"
-                          : target == "control" ? "/scenarios/shop_plan.yaml" : "/scenarios/hover.yaml");
+      (camera_target ? "/scenarios/mine_dust.yaml"
+                     : target == "control" ? "/scenarios/shop_plan.yaml" : "/scenarios/hover.yaml");
   std::string json_file;
+  int threads = DefaultThreads();
   for (std::size_t i = 2; i < args.size(); ++i) {
     if (args[i] == "--scenario") scenario_file = TakeValue(args, i);
     else if (args[i] == "--json") json_file = TakeValue(args, i);
-    else if (args[i].rfind("--", 0) != 0 && target == "render") scenario_file = args[i];
+    else if (args[i] == "--threads" && (target == "render" || target == "loop")) threads = ParseThreads(TakeValue(args, i));
+    else if (args[i].rfind("--", 0) != 0 && (target == "render" || target == "loop")) scenario_file = args[i];
     else throw UsageError("unknown option " + args[i]);
   }
+  RenderOnCallingThreads();
   if (target == "physics") return murk::tools::BenchPhysics(scenario_file, json_file);
   if (target == "control") return murk::tools::BenchControl(scenario_file, json_file);
-  if (target == "render") return murk::tools::BenchRender(scenario_file, json_file);
+  if (target == "render") return murk::tools::BenchRender(scenario_file, json_file, threads);
   if (target == "mask") return murk::tools::BenchMask(scenario_file, json_file);
-  throw UsageError("unknown bench target " + target + " (targets: physics, control, render, mask)");
+  if (target == "loop") return murk::tools::BenchLoop(scenario_file, json_file, threads);
+  throw UsageError("unknown bench target " + target + " (targets: physics, control, render, mask, loop)");
 }
 
 // Step-response identification of the attitude response; prints the

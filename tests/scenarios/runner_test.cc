@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/videoio.hpp>
@@ -88,6 +89,44 @@ TEST_F(Runner, CameraScenarioWritesFramesVideoAndCounts) {
   cv::Mat frame;
   ASSERT_TRUE(video.read(frame));
   EXPECT_GT(frame.cols, frame.rows * 2);  // visible | thermal
+}
+
+}  // namespace
+}  // namespace murk
+
+namespace murk {
+namespace {
+
+// The thread count changes where the work runs, never the flight: a short
+// half-resolution mine flight with dust, a visible dropout and a thermal FFC
+// (work queued in the cameras' lanes) gives byte-identical files on 1 and 2
+// threads.  (estimator.csv holds per-frame CPU times and is not compared.)
+TEST_F(Runner, OneAndTwoThreadsGiveTheSameFlight) {
+  const std::string mine = std::string(MURK_SOURCE_DIR) + "/scenarios/mine_dust.yaml";
+  const std::vector<std::string> overrides = {
+      "duration_s=7", "output.frames_every_s=1",
+      "events=[{time_s: 3.0, camera_off: visible}, {time_s: 4.0, ffc: true}, {time_s: 5.0, camera_on: visible}]",
+      "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, "
+      "k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}",
+      "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, "
+      "k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"};
+  const Scenario scenario = LoadScenario(mine, overrides);
+  const RunMetrics one = RunScenario(scenario, (dir_ / "one").string(), nullptr, nullptr, 1);
+  const RunMetrics two = RunScenario(scenario, (dir_ / "two").string(), nullptr, nullptr, 2);
+  ASSERT_EQ(one.status, "ok");
+  ASSERT_EQ(two.status, "ok");
+  EXPECT_EQ(one.visible_frames, 100);  // 140 at 20 Hz, less the 2 s dropout
+  EXPECT_EQ(two.visible_frames, one.visible_frames);
+  EXPECT_EQ(two.thermal_frames, one.thermal_frames);
+  EXPECT_GT(one.thermal_frozen_frames, 0);  // the FFC froze the thermal output
+  EXPECT_EQ(two.thermal_frozen_frames, one.thermal_frozen_frames);
+  EXPECT_GT(two.cpu.thermal_render_s, 0.0);  // the lanes' CPU is counted
+  EXPECT_GT(two.cpu.visible_formation_s, 0.0);
+  const std::string estimate = Slurp(dir_ / "one" / "estimate.tum");
+  EXPECT_GT(std::count(estimate.begin(), estimate.end(), '\n'), 500);  // the filter ran for seconds
+  for (const char* f : {"estimate.tum", "groundtruth.csv", "imu.csv", "control.csv", "landmarks.csv",
+                        "estimator.log", "frames/visible_0002.000.png", "frames/thermal_0006.000.png"})
+    EXPECT_EQ(Slurp(dir_ / "one" / f), Slurp(dir_ / "two" / f)) << f;
 }
 
 }  // namespace
