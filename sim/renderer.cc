@@ -4,6 +4,9 @@
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -46,8 +49,8 @@ struct Renderer::Impl {
   mjModel* model{nullptr};  // a copy for the render context: offscreen size, no samples
   std::unique_ptr<RenderScene> live;  // for renders of the live model and data
   mjrContext context;
-  std::vector<unsigned char> rgb;
-  std::vector<float> depth;
+  std::vector<unsigned char> rgba;
+  std::vector<std::uint32_t> depth_stencil;
   bool shadows{false};
   bool context_made{false};
 
@@ -129,35 +132,42 @@ void Renderer::Impl::Render(mjvScene& scene, const RenderView& view, bool segmen
 
   const mjrRect viewport = {0, 0, view.width, view.height};
   mjr_render(viewport, &scene, &context);
+  // Read back in the framebuffer's own formats (RGBA8, depth 24 + stencil
+  // 8): llvmpipe copies these instead of converting every pixel, as it does
+  // for mjr_readPixels' RGB and float depth.  The depth d = z24 / (2²⁴ − 1)
+  // is the float mjr_readPixels returns, to the bit.
   const std::size_t pixels = static_cast<std::size_t>(view.width) * view.height;
-  rgb.resize(3 * pixels);
-  depth.resize(pixels);
-  mjr_readPixels(rgb.data(), depth.data(), viewport, &context);
+  rgba.resize(4 * pixels);
+  depth_stencil.resize(pixels);
+  mjr_setBuffer(mjFB_OFFSCREEN, &context);
+  glReadPixels(0, 0, view.width, view.height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
+  glReadPixels(0, 0, view.width, view.height, GL_DEPTH_STENCIL, GL_UNSIGNED_INT_24_8, depth_stencil.data());
 
   // OpenGL rows are bottom-up: flip while converting.
   const double zn = view.near_m, zf = view.far_m;
   depth_m->create(view.height, view.width, CV_32F);
   for (int y = 0; y < view.height; ++y) {
-    const float* src = depth.data() + static_cast<std::size_t>(view.height - 1 - y) * view.width;
+    const std::uint32_t* src = depth_stencil.data() + static_cast<std::size_t>(view.height - 1 - y) * view.width;
     float* dst = depth_m->ptr<float>(y);
-    for (int x = 0; x < view.width; ++x)
-      dst[x] = static_cast<float>(zn / (1.0 - src[x] * (1.0 - zn / zf)));
+    for (int x = 0; x < view.width; ++x) {
+      const float d = static_cast<float>(static_cast<double>(src[x] >> 8) / 16777215.0);
+      dst[x] = static_cast<float>(zn / (1.0 - d * (1.0 - zn / zf)));
+    }
   }
+  const cv::Mat rgba_up(view.height, view.width, CV_8UC4, rgba.data());
   if (!segment) {
-    color->create(view.height, view.width, CV_8UC3);
-    for (int y = 0; y < view.height; ++y)
-      std::memcpy(color->ptr<unsigned char>(y),
-                  rgb.data() + 3 * static_cast<std::size_t>(view.height - 1 - y) * view.width,
-                  3 * static_cast<std::size_t>(view.width));
+    cv::Mat rgb_up;
+    cv::cvtColor(rgba_up, rgb_up, cv::COLOR_RGBA2RGB);
+    cv::flip(rgb_up, *color, 0);
     return;
   }
   // IDCOLOR: segid + 1 = r + 256·g + 65536·b; segid indexes scene.geoms.
   color->create(view.height, view.width, CV_32S);
   for (int y = 0; y < view.height; ++y) {
-    const unsigned char* src = rgb.data() + 3 * static_cast<std::size_t>(view.height - 1 - y) * view.width;
+    const unsigned char* src = rgba_up.ptr<unsigned char>(view.height - 1 - y);
     int* dst = color->ptr<int>(y);
     for (int x = 0; x < view.width; ++x) {
-      const int segid = src[3 * x] + 256 * src[3 * x + 1] + 65536 * src[3 * x + 2] - 1;
+      const int segid = src[4 * x] + 256 * src[4 * x + 1] + 65536 * src[4 * x + 2] - 1;
       int id = -1;
       if (segid >= 0 && segid < scene.ngeom && scene.geoms[segid].objtype == mjOBJ_GEOM)
         id = scene.geoms[segid].objid;
