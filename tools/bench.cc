@@ -63,7 +63,9 @@ std::int64_t FlySimulatedSeconds(const Scenario& scenario, benchmark::State& sta
         loop = std::make_unique<FlightLoop>(scenario, threads);
         state.ResumeTiming();
       }
-      benchmark::DoNotOptimize(loop->Step());
+      // The frames are left to their lanes (their scene pools bound how far
+      // the physics runs ahead), as a run's consumer would take them.
+      benchmark::DoNotOptimize(loop->Step(/*await_frames=*/false));
     }
   }
   state.counters["real_time_factor"] =
@@ -151,6 +153,55 @@ int BenchRender(const std::string& scenario_file, const std::string& json_file, 
       per_frame(st, "thermal_bare_ms", [&] { bare.RenderColor(loop.world().model(), loop.world().data(), v, &a, &b); });
     })->Unit(benchmark::kMillisecond)->UseRealTime();
   }
+  // Each stage alone, on a render of the same view: image formation per
+  // camera (fog and dust as at 3 s) and one 20 ms step of the dust.
+  std::unique_ptr<sim::FogField> fog;
+  if (scenario.params.obscurants.fog.enabled) fog = std::make_unique<sim::FogField>(scenario.params.obscurants.fog, 1);
+  auto conditions = [&](const CameraMount& mount) {
+    sim::ImagingConditions c;
+    c.T_W_C = cams.T_W_C(loop.world(), mount);
+    c.t_s = ToSeconds(loop.time_ns());
+    c.fog = fog.get();
+    c.dust = cams.dust();
+    c.led = loop.world().Light(scenario.params.render.led_light);
+    return c;
+  };
+  auto render_view = [&](const sim::CameraGeometry& g, const CameraMount& mount) {
+    sim::RenderView v = g.render_view();
+    v.T_W_C = cams.T_W_C(loop.world(), mount);
+    return v;
+  };
+  if (cams.visible_enabled()) {
+    benchmark::RegisterBenchmark("stage/visible_formation", [&](benchmark::State& st) {
+      sim::VisibleCamera camera(rig.visible, 1);
+      cv::Mat rgb, depth;
+      bare.RenderColor(loop.world().model(), loop.world().data(), render_view(camera.geometry(), rig.visible.mount), &rgb, &depth);
+      const sim::ImagingConditions c = conditions(rig.visible.mount);
+      per_frame(st, "visible_formation_ms", [&] { benchmark::DoNotOptimize(camera.Form(rgb, depth, c, loop.time_ns())); });
+    })->Unit(benchmark::kMillisecond)->UseRealTime();
+  }
+  if (cams.thermal_enabled()) {
+    benchmark::RegisterBenchmark("stage/thermal_formation", [&](benchmark::State& st) {
+      std::vector<ThermalMaterial> per_geom;
+      for (int g = 0; g < loop.world().geom_count(); ++g)
+        per_geom.push_back(scenario.materials.Find(loop.world().GeomMaterial(g)));
+      sim::ThermalCamera camera(rig.thermal, scenario.materials.air_temperature_c, std::move(per_geom), 1);
+      cv::Mat ids, depth;
+      bare.RenderGeomIds(loop.world().model(), loop.world().data(), render_view(camera.geometry(), rig.thermal.mount), &ids, &depth);
+      const sim::ImagingConditions c = conditions(rig.thermal.mount);
+      per_frame(st, "thermal_formation_ms", [&] { benchmark::DoNotOptimize(camera.Form(ids, depth, c, loop.time_ns())); });
+    })->Unit(benchmark::kMillisecond)->UseRealTime();
+  }
+  if (cams.dust()) {
+    benchmark::RegisterBenchmark("stage/dust_step_20ms", [&](benchmark::State& st) {
+      sim::DustCloud dust = *cams.dust();
+      const VehicleState s = loop.world().State();
+      per_frame(st, "dust_step_ms", [&] {
+        dust.Step(0.02, s.p_W_B, loop.world().ThrustRatio(), loop.world().ground_height_m());
+      });
+      st.counters["dust_particles"] = static_cast<double>(cams.dust()->particles().size());
+    })->Unit(benchmark::kMillisecond)->UseRealTime();
+  }
   benchmark::RegisterBenchmark("sim/cameras_at_full_rate", [&](benchmark::State& st) {
     FlySimulatedSeconds(scenario, st, threads);
   })->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);
@@ -160,6 +211,10 @@ int BenchRender(const std::string& scenario_file, const std::string& json_file, 
   auto& f = reporter.figures;
   if (f.count("visible_ms") && f.count("thermal_ms"))
     f["overhead_ratio"] = std::max(f["visible_ms"] / f["visible_bare_ms"], f["thermal_ms"] / f["thermal_bare_ms"]);
+  for (const char* camera : {"visible", "thermal"}) {
+    const std::string c(camera);
+    if (f.count(c + "_formation_ms")) f[c + "_formation_over_bare"] = f[c + "_formation_ms"] / f[c + "_bare_ms"];
+  }
   return Finish(reporter.figures, json_file);
 }
 

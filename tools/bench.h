@@ -13,8 +13,10 @@ int BenchPhysics(const std::string& scenario_file, const std::string& json_file)
 
 /// Per camera: ms per frame of murk's full image formation (render included)
 /// and of a bare MuJoCo render of the same view, their ratio (the larger
-/// of the two cameras' as overhead_ratio), and the real-time factor of the
-/// scenario with both cameras at their rates.
+/// of the two cameras' as overhead_ratio), the formation alone on a fixed
+/// render (<camera>_formation_ms and its ratio to the bare render), one
+/// 20 ms dust step, and the real-time factor of the scenario with both
+/// cameras at their rates on `threads` threads (frames left to the lanes).
 int BenchRender(const std::string& scenario_file, const std::string& json_file, int threads);
 
 /// The whole scenario flown as `murk run` flies it (physics, both cameras,
