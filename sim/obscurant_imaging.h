@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <vector>
@@ -25,6 +26,36 @@ cv::Mat FogOpticalLength(const FogField& fog, const CameraGeometry& geometry,
                          const Eigen::Isometry3d& T_W_C, const cv::Mat& depth_m, double t_s,
                          int step = 8);
 
+/// The pixels a SplatDust call changed and each one's value before it: the
+/// dust-free image where it differs, so that a dust label needs no copy of
+/// the whole image.  One per camera, reused frame to frame (Reset costs the
+/// pixels touched, not the image).
+class DustTouches {
+ public:
+  struct Pixel {
+    int index;    // row-major, into a continuous image
+    float clean;  // its value before the first grain
+  };
+
+  /// Forgets the last frame's pixels, for an image of `pixels` pixels.
+  void Reset(int pixels) {
+    for (const Pixel& p : pixels_) seen_[p.index] = 0;
+    pixels_.clear();
+    if (seen_.size() != static_cast<std::size_t>(pixels)) seen_.assign(pixels, 0);
+  }
+  /// Records pixel `index`, of value `value`, unless it already is.
+  void Touch(int index, float value) {
+    if (seen_[index]) return;
+    seen_[index] = 1;
+    pixels_.push_back({index, value});
+  }
+  const std::vector<Pixel>& pixels() const { return pixels_; }
+
+ private:
+  std::vector<Pixel> pixels_;
+  std::vector<unsigned char> seen_;
+};
+
 /// Splats dust grains of radius a into a linear image J (in place).  A
 /// grain at depth Z is a disc of radius f·a/Z; through a lens (null: a
 /// pinhole) it is spread over the blur disc b(Z) (models/camera_rig.h,
@@ -36,10 +67,14 @@ cv::Mat FogOpticalLength(const FogField& fog, const CameraGeometry& geometry,
 /// pixel becomes
 ///   J ← J·(1 − w) + (L_p·t + J·(1 − t))·w
 /// with t the fog transmission between the camera and the particle.
+/// `touched` (null: not recorded; J continuous otherwise) gets each covered
+/// pixel with its value before the splat; call its Reset first.
 template <class ParticleFn>
 void SplatDust(const std::vector<DustParticle>& grains, double grain_radius_m, const CameraGeometry& geometry,
                const Eigen::Isometry3d& T_W_C, const cv::Mat& depth_m,
-               const cv::Mat* transmission, const LensParams* lens, ParticleFn particle, cv::Mat* J) {
+               const cv::Mat* transmission, const LensParams* lens, ParticleFn particle, cv::Mat* J,
+               DustTouches* touched = nullptr) {
+  assert(!touched || J->isContinuous());
   const Eigen::Isometry3d T_C_W = T_W_C.inverse();
   const CameraIntrinsics& k = geometry.model().intrinsics();
   const double f = 0.5 * (k.fx + k.fy);
@@ -75,6 +110,7 @@ void SplatDust(const std::vector<DustParticle>& grains, double grain_radius_m, c
           t = std::pow(std::max(transmission->at<float>(v, u), 1e-6f),
                        static_cast<float>(p_C.z() / std::max(1e-3f, surface_z)));
         float& pixel = J->at<float>(v, u);
+        if (touched) touched->Touch(v * J->cols + u, pixel);
         const float seen = static_cast<float>(value) * t + pixel * (1.0f - t);
         pixel = pixel * (1.0f - w) + seen * w;
       }

@@ -62,14 +62,16 @@ const std::vector<double>& RadianceTable() {
   return table;
 }
 
-}  // namespace
-
-double BandRadiance(double temperature_c) {
-  const auto& t = RadianceTable();
+// B(T) from the table `t` (RadianceTable()), linear between its entries.
+inline double InterpolateRadiance(const std::vector<double>& t, double temperature_c) {
   const double x = (std::clamp(temperature_c, kMinC, kMaxC - kStepC) - kMinC) / kStepC;
   const auto i = static_cast<std::size_t>(x);
   return t[i] + (t[i + 1] - t[i]) * (x - static_cast<double>(i));
 }
+
+}  // namespace
+
+double BandRadiance(double temperature_c) { return InterpolateRadiance(RadianceTable(), temperature_c); }
 
 ThermalCamera::ThermalCamera(const ThermalCameraParams& params, double air_temperature_c,
                              std::vector<ThermalMaterial> geom_materials, std::uint64_t seed)
@@ -111,8 +113,12 @@ cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const 
                               const Eigen::Isometry3d& T_W_C) const {
   const int W = ids.cols, H = ids.rows, n_materials = static_cast<int>(geom_materials_.size());
   auto has_detail = [&](int id) { return id >= 0 && id < n_materials && geom_materials_[id].detail_amplitude_K > 0.0; };
-  // World points of the pixels on detailed surfaces.
-  cv::Mat p_W(H, W, CV_32FC3, cv::Scalar::all(0.0f));
+  if (std::none_of(geom_materials_.begin(), geom_materials_.end(),
+                   [](const ThermalMaterial& m) { return m.detail_amplitude_K > 0.0; }))
+    return cv::Mat();
+  // World points of the pixels on detailed surfaces (only those are read:
+  // SurfaceFootprint reads neighbours on the same surface).
+  cv::Mat p_W(H, W, CV_32FC3);
   bool any = false;
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
@@ -217,21 +223,24 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   // Radiance per pixel.
   const double L_bg = BandRadiance(p.background_temperature_c);
   const double L_air = BandRadiance(air_temperature_c_);
+  const std::vector<double>& radiance_table = RadianceTable();
+  const int n_materials = static_cast<int>(geom_materials_.size());
   cv::Mat L_render(RH, RW, CV_32F);
   for (int v = 0; v < RH; ++v) {
     const int* id_row = ids.ptr<int>(v);
     const float* tex_row = texture.ptr<float>(v);
-    const float* detail_row = detail.ptr<float>(v);
+    const float* detail_row = detail.empty() ? nullptr : detail.ptr<float>(v);
     float* out = L_render.ptr<float>(v);
     for (int u = 0; u < RW; ++u) {
       const int id = id_row[u];
-      if (id < 0 || id >= static_cast<int>(geom_materials_.size())) {
+      if (id < 0 || id >= n_materials) {
         out[u] = static_cast<float>(L_bg);
         continue;
       }
       const ThermalMaterial& m = geom_materials_[id];
-      const double T = m.temperature_c + m.texture_amplitude_K * tex_row[u] + m.detail_amplitude_K * detail_row[u];
-      out[u] = static_cast<float>(m.emissivity * BandRadiance(T) + (1.0 - m.emissivity) * L_bg);
+      double T = m.temperature_c + m.texture_amplitude_K * tex_row[u];
+      if (detail_row) T += m.detail_amplitude_K * detail_row[u];
+      out[u] = static_cast<float>(m.emissivity * InterpolateRadiance(radiance_table, T) + (1.0 - m.emissivity) * L_bg);
     }
   }
   cv::Mat L = geometry_.Linear(L_render);
@@ -242,9 +251,13 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
     cv::exp(length * -beta, transmission);
     L = L.mul(transmission) + (1.0 - transmission) * L_air;
   }
-  cv::Mat L_clean;  // L without the dust, for the label
-  if (c.dust && c.dust->params().enabled) {
-    L_clean = L.clone();
+  // The dust label compares L with and without the grains where they fell
+  // (dust_touches_); the whole dust-free L only for the twin.
+  const bool dust_on = c.dust && c.dust->params().enabled;
+  cv::Mat L_clean;
+  if (dust_on) {
+    if (c.dust_free) L_clean = L.clone();
+    dust_touches_.Reset(static_cast<int>(L.total()));
     const float contrast = static_cast<float>(c.dust->params().thermal_contrast);
     SplatDust(c.dust->particles(), c.dust->params().particle_radius_m, geometry_, c.T_W_C, frame.depth_m,
               transmission.empty() ? nullptr : &transmission,
@@ -253,7 +266,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
                 // At air temperature, and nearly transparent in the LWIR.
                 return std::pair<double, double>(L_air, contrast);
               },
-              &L);
+              &L, &dust_touches_);
   }
 
   Image& img = frame.image;
@@ -271,10 +284,15 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
     Expose(L_clean, noise, reinterpret_cast<std::uint16_t*>(frame.dust_free.data.data()));
   }
   // Dust pixels: where the dust moves the counts by more than 5 σ of the
-  // temporal noise (Rose's criterion for seeing a spot).
-  if (!L_clean.empty()) {
-    const cv::Mat delta_counts = cv::abs(L - L_clean) * CountsLine().first;
-    frame.dust_label = delta_counts > 5.0f * static_cast<float>(p.netd_K * p.counts_per_K);
+  // temporal noise (Rose's criterion for seeing a spot).  Only pixels a
+  // grain covered can qualify.
+  if (dust_on) {
+    const float a = CountsLine().first;
+    const float threshold = 5.0f * static_cast<float>(p.netd_K * p.counts_per_K);
+    const float* dusty = L.ptr<float>();
+    unsigned char* label = frame.dust_label.ptr<unsigned char>();
+    for (const DustTouches::Pixel& px : dust_touches_.pixels())
+      if (std::abs(dusty[px.index] - px.clean) * a > threshold) label[px.index] = 255;
   }
   last_ = frame;
   return frame;
@@ -294,13 +312,16 @@ void ThermalCamera::Expose(const cv::Mat& L, NoiseTable::Stream noise, std::uint
   const auto [a, b] = CountsLine();
   const float sigma = static_cast<float>(p.netd_K * p.counts_per_K);
   const float c_ref = static_cast<float>(p.reference_counts);
+  // The shading's column term, once per frame.
+  std::vector<float> column_drift(W);
+  for (int u = 0; u < W; ++u) column_drift[u] = static_cast<float>(drift_gradient_.x() * (u / double(W) - 0.5));
   for (int v = 0; v < H; ++v) {
     const float* Lr = L.ptr<float>(v);
     const float* g = fpn_gain_.ptr<float>(v);
     const float* o = fpn_offset_.ptr<float>(v);
     const float row_drift = static_cast<float>(drift_offset_ + drift_gradient_.y() * (v / double(H) - 0.5));
     for (int u = 0; u < W; ++u) {
-      const float drift = row_drift + static_cast<float>(drift_gradient_.x() * (u / double(W) - 0.5));
+      const float drift = row_drift + column_drift[u];
       const float value = c_ref + (1.0f + g[u]) * (a * Lr[u] + b - c_ref) + o[u] + drift +
                           sigma * noise.Next();
       counts[static_cast<std::size_t>(v) * W + u] =

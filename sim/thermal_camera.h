@@ -67,7 +67,8 @@ class ThermalCamera {
   /// the fixed-pattern noise, the drift and the temporal noise `noise`.
   void Expose(const cv::Mat& L, NoiseTable::Stream noise, std::uint16_t* counts) const;
   /// n_d of the formula above per pixel of `ids` (0 off detailed surfaces),
-  /// unit σ; `normalized` holds those pixels' rays (x_n, y_n).
+  /// unit σ; `normalized` holds those pixels' rays (x_n, y_n).  Empty when
+  /// no material has detail.
   cv::Mat Detail(const cv::Mat& ids, const cv::Mat& depth_m, const cv::Mat& normalized,
                  const Eigen::Isometry3d& T_W_C) const;
 
@@ -87,6 +88,7 @@ class ThermalCamera {
   std::int64_t ffc_end_ns_{-1};
   bool drift_reset_pending_{false};
   CameraFrame last_;  // repeated while an FFC freezes the output
+  DustTouches dust_touches_;  // the pixels this frame's grains covered
 };
 
 }  // namespace murk::sim

@@ -64,9 +64,13 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
     cv::exp(length * -c.fog->params().beta_visible_1_m(), transmission);
     J = J.mul(transmission) + airlight * (1.0 - transmission);
   }
-  cv::Mat J_clean;  // J without the dust, for the label
-  if (c.dust && c.dust->params().enabled) {
-    J_clean = J.clone();
+  // The dust label compares J with and without the grains where they fell
+  // (dust_touches_); the whole dust-free J only for the twin.
+  const bool dust_on = c.dust && c.dust->params().enabled;
+  cv::Mat J_clean;
+  if (dust_on) {
+    if (c.dust_free) J_clean = J.clone();
+    dust_touches_.Reset(static_cast<int>(J.total()));
     const cv::Mat illumination = LocalIllumination(J);
     const double albedo = c.dust->params().albedo;
     const SpotLight& led = c.led;
@@ -77,7 +81,7 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
                 return std::pair<double, double>(
                     albedo * (led.IlluminationAt(p_W) + illumination.at<float>(v, u)), 1.0);
               },
-              &J);
+              &J, &dust_touches_);
   }
 
   // Auto exposure: step the log multiplier toward target/mean.
@@ -106,20 +110,18 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
   }
   // Dust pixels: where the grains outshine the scene behind them, by more
   // than 5 σ of its temporal noise (Rose's criterion for seeing a spot).
-  if (!J_clean.empty()) {
+  // Only pixels a grain covered can qualify.
+  if (dust_on) {
     const float full_well = static_cast<float>(p.full_well_e);
     const float to_electrons = static_cast<float>(exposure * p.full_well_e);
     const float read = static_cast<float>(p.read_noise_e);
-    for (int y = 0; y < J.rows; ++y) {
-      const float* dusty = J.ptr<float>(y);
-      const float* clean = J_clean.ptr<float>(y);
-      unsigned char* label = frame.dust_label.ptr<unsigned char>(y);
-      for (int x = 0; x < J.cols; ++x) {
-        const float e = std::min(std::max(dusty[x], 0.0f) * to_electrons, full_well);
-        const float e_clean = std::min(std::max(clean[x], 0.0f) * to_electrons, full_well);
-        const float sigma = std::sqrt(e_clean + read * read);
-        if (std::abs(e - e_clean) > std::max(5.0f * sigma, e_clean)) label[x] = 255;
-      }
+    const float* dusty = J.ptr<float>();
+    unsigned char* label = frame.dust_label.ptr<unsigned char>();
+    for (const DustTouches::Pixel& px : dust_touches_.pixels()) {
+      const float e = std::min(std::max(dusty[px.index], 0.0f) * to_electrons, full_well);
+      const float e_clean = std::min(std::max(px.clean, 0.0f) * to_electrons, full_well);
+      const float sigma = std::sqrt(e_clean + read * read);
+      if (std::abs(e - e_clean) > std::max(5.0f * sigma, e_clean)) label[px.index] = 255;
     }
   }
   return frame;

@@ -73,6 +73,7 @@ class VisibleCamera {
   NoiseTable noise_;
   static constexpr int kGammaSteps = 65536;
   std::array<unsigned char, kGammaSteps + 1> gamma_lut_{};  // linear (×kGammaSteps) → 8-bit output
+  DustTouches dust_touches_;  // the pixels this frame's grains covered
   double log_multiplier_{0.0};
   bool first_frame_{true};
 };
