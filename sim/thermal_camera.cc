@@ -306,6 +306,8 @@ std::pair<float, float> ThermalCamera::CountsLine() const {
           static_cast<float>(p.reference_counts - BandRadiance(T_ref) * p.counts_per_K / slope)};
 }
 
+// Per row: the draws into a buffer, then a branch-free pass (vectorised by
+// Eigen) up to the rounding to counts.
 void ThermalCamera::Expose(const cv::Mat& L, NoiseTable::Stream noise, std::uint16_t* counts) const {
   const ThermalCameraParams& p = params_;
   const int W = L.cols, H = L.rows;
@@ -313,20 +315,18 @@ void ThermalCamera::Expose(const cv::Mat& L, NoiseTable::Stream noise, std::uint
   const float sigma = static_cast<float>(p.netd_K * p.counts_per_K);
   const float c_ref = static_cast<float>(p.reference_counts);
   // The shading's column term, once per frame.
-  std::vector<float> column_drift(W);
+  Eigen::ArrayXf column_drift(W);
   for (int u = 0; u < W; ++u) column_drift[u] = static_cast<float>(drift_gradient_.x() * (u / double(W) - 0.5));
+  Eigen::ArrayXf n(W), value(W);
   for (int v = 0; v < H; ++v) {
-    const float* Lr = L.ptr<float>(v);
-    const float* g = fpn_gain_.ptr<float>(v);
-    const float* o = fpn_offset_.ptr<float>(v);
+    noise.Fill(n.data(), W);
+    const Eigen::Map<const Eigen::ArrayXf> Lr(L.ptr<float>(v), W), g(fpn_gain_.ptr<float>(v), W),
+        o(fpn_offset_.ptr<float>(v), W);
     const float row_drift = static_cast<float>(drift_offset_ + drift_gradient_.y() * (v / double(H) - 0.5));
-    for (int u = 0; u < W; ++u) {
-      const float drift = row_drift + column_drift[u];
-      const float value = c_ref + (1.0f + g[u]) * (a * Lr[u] + b - c_ref) + o[u] + drift +
-                          sigma * noise.Next();
-      counts[static_cast<std::size_t>(v) * W + u] =
-          static_cast<std::uint16_t>(std::clamp(value, 0.0f, 16383.0f) + 0.5f);
-    }
+    value = (c_ref + (1.0f + g) * (a * Lr + b - c_ref) + o + (row_drift + column_drift) + sigma * n)
+                .max(0.0f).min(16383.0f) + 0.5f;
+    std::uint16_t* out = counts + static_cast<std::size_t>(v) * W;
+    for (int u = 0; u < W; ++u) out[u] = static_cast<std::uint16_t>(static_cast<int>(value[u]));
   }
 }
 

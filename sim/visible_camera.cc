@@ -1,6 +1,7 @@
 #include "sim/visible_camera.h"
 
 #include <algorithm>
+#include <Eigen/Core>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
@@ -127,25 +128,27 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
   return frame;
 }
 
-// Shot and read noise in electrons, gain, gamma, 8 bits.
+// Shot and read noise in electrons, gain, gamma, 8 bits.  The two noises
+// are independent Gaussians, so their sum is one draw of σ = √(e⁻ + σ_read²).
+// Per row: the draws into a buffer, then a branch-free pass (vectorised by
+// Eigen) up to the index into the gamma table.
 void VisibleCamera::Expose(const cv::Mat& J, double exposure, double gain, NoiseTable::Stream noise,
                            Image* img) const {
   const VisibleCameraParams& p = params_;
-  const auto& gamma_lut = gamma_lut_;
-  img->data.resize(static_cast<std::size_t>(J.cols) * J.rows);
+  const int W = J.cols;
+  img->data.resize(static_cast<std::size_t>(W) * J.rows);
   const float full_well = static_cast<float>(p.full_well_e);
   const float to_electrons = static_cast<float>(exposure * p.full_well_e);
-  const float read = static_cast<float>(p.read_noise_e);
+  const float read_variance = static_cast<float>(p.read_noise_e * p.read_noise_e);
   const float to_output = static_cast<float>(gain / p.full_well_e * kGammaSteps);
+  Eigen::ArrayXf n(W), e(W), level(W);
   for (int y = 0; y < J.rows; ++y) {
-    const float* src = J.ptr<float>(y);
-    unsigned char* dst = img->data.data() + static_cast<std::size_t>(y) * J.cols;
-    for (int x = 0; x < J.cols; ++x) {
-      const float e = std::min(std::max(src[x], 0.0f) * to_electrons, full_well);
-      const float noisy = e + std::sqrt(e) * noise.Next() + read * noise.Next();
-      const int index = static_cast<int>(std::clamp(noisy * to_output, 0.0f, float(kGammaSteps)) + 0.5f);
-      dst[x] = gamma_lut[index];
-    }
+    noise.Fill(n.data(), W);
+    const Eigen::Map<const Eigen::ArrayXf> src(J.ptr<float>(y), W);
+    e = (src.max(0.0f) * to_electrons).min(full_well);
+    level = ((e + (e + read_variance).sqrt() * n) * to_output).max(0.0f).min(float(kGammaSteps)) + 0.5f;
+    unsigned char* dst = img->data.data() + static_cast<std::size_t>(y) * W;
+    for (int x = 0; x < W; ++x) dst[x] = gamma_lut_[static_cast<int>(level[x])];
   }
 }
 

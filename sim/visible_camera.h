@@ -5,6 +5,7 @@
 //   J'     = fog(J), + lit dust speckles         (sim/obscurants.h)
 //   M      = exposure·gain, auto-set so that mean(J')·M → target_mean
 //   e⁻     = min(J'·exposure·full_well, full_well) + √e⁻·n₁ + σ_read·n₂
+//            (drawn as √(e⁻ + σ_read²)·n: the sum of independent Gaussians)
 //   output = round(255 · clamp(e⁻·gain/full_well, 0, 1)^(1/γ))
 // In the dark the exposure and the gain saturate: the image stays dark and
 // the amplified shot and read noise show, as in the paper's Fig. 1b.
