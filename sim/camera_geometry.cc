@@ -54,17 +54,20 @@ CameraGeometry::CameraGeometry(const CameraIntrinsics& k) : model_(k) {
       map_x_.at<float>(v, u) = static_cast<float>(view_.f_px * x_n[0] + view_.cx);
       map_y_.at<float>(v, u) = static_cast<float>(view_.f_px * x_n[1] + view_.cy);
     }
+  cv::convertMaps(map_x_, map_y_, linear_xy_, linear_frac_, CV_16SC2, /*nninterpolation=*/false);
+  cv::Mat unused;
+  cv::convertMaps(map_x_, map_y_, nearest_xy_, unused, CV_16SC2, /*nninterpolation=*/true);
 }
 
 cv::Mat CameraGeometry::Linear(const cv::Mat& render) const {
   cv::Mat out;
-  cv::remap(render, out, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::remap(render, out, linear_xy_, linear_frac_, cv::INTER_LINEAR, cv::BORDER_REPLICATE);
   return out;
 }
 
 cv::Mat CameraGeometry::Nearest(const cv::Mat& render) const {
   cv::Mat out;
-  cv::remap(render, out, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_REPLICATE);
+  cv::remap(render, out, nearest_xy_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_REPLICATE);
   return out;
 }
 

@@ -40,6 +40,9 @@ class CameraGeometry {
   CameraModel model_;
   RenderView view_;
   cv::Mat map_x_, map_y_, ray_scale_, normalized_, render_normalized_;
+  // The maps in cv::remap's fixed-point form (cv::convertMaps), which it
+  // would otherwise derive from map_x_, map_y_ on every call.
+  cv::Mat linear_xy_, linear_frac_, nearest_xy_;
 };
 
 }  // namespace murk::sim

@@ -5,15 +5,21 @@
 
 namespace murk::sim {
 
-double ValueNoise3::Lattice(std::int64_t x, std::int64_t y, std::int64_t z) const {
-  std::uint64_t h = seed_ ^ (static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL) ^
-                    (static_cast<std::uint64_t>(y) * 0xC2B2AE3D27D4EB4FULL) ^
-                    (static_cast<std::uint64_t>(z) * 0x165667B19E3779F9ULL);
+namespace {
+
+constexpr std::uint64_t kHashX = 0x9E3779B97F4A7C15ULL, kHashY = 0xC2B2AE3D27D4EB4FULL,
+                        kHashZ = 0x165667B19E3779F9ULL;
+
+// v at a lattice point (x, y, z): SplitMix64's finaliser of its key
+// seed ^ x·kHashX ^ y·kHashY ^ z·kHashZ, mapped to [−1, 1).
+inline double Finish(std::uint64_t h) {
   h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ULL;
   h = (h ^ (h >> 27)) * 0x94D049BB133111EBULL;
   h ^= h >> 31;
   return static_cast<double>(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
 }
+
+}  // namespace
 
 double ValueNoise3::Octave(const Eigen::Vector3d& p) const {
   const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
@@ -22,10 +28,15 @@ double ValueNoise3::Octave(const Eigen::Vector3d& p) const {
   auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
   const double u = smooth(p.x() - fx), v = smooth(p.y() - fy), w = smooth(p.z() - fz);
   auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
-  const double x00 = lerp(Lattice(ix, iy, iz), Lattice(ix + 1, iy, iz), u);
-  const double x10 = lerp(Lattice(ix, iy + 1, iz), Lattice(ix + 1, iy + 1, iz), u);
-  const double x01 = lerp(Lattice(ix, iy, iz + 1), Lattice(ix + 1, iy, iz + 1), u);
-  const double x11 = lerp(Lattice(ix, iy + 1, iz + 1), Lattice(ix + 1, iy + 1, iz + 1), u);
+  // The eight corners' keys from six products (XOR is associative).
+  const std::uint64_t x0 = seed_ ^ (static_cast<std::uint64_t>(ix) * kHashX),
+                      x1 = seed_ ^ (static_cast<std::uint64_t>(ix + 1) * kHashX);
+  const std::uint64_t y0 = static_cast<std::uint64_t>(iy) * kHashY, y1 = static_cast<std::uint64_t>(iy + 1) * kHashY;
+  const std::uint64_t z0 = static_cast<std::uint64_t>(iz) * kHashZ, z1 = static_cast<std::uint64_t>(iz + 1) * kHashZ;
+  const double x00 = lerp(Finish(x0 ^ y0 ^ z0), Finish(x1 ^ y0 ^ z0), u);
+  const double x10 = lerp(Finish(x0 ^ y1 ^ z0), Finish(x1 ^ y1 ^ z0), u);
+  const double x01 = lerp(Finish(x0 ^ y0 ^ z1), Finish(x1 ^ y0 ^ z1), u);
+  const double x11 = lerp(Finish(x0 ^ y1 ^ z1), Finish(x1 ^ y1 ^ z1), u);
   return lerp(lerp(x00, x10, v), lerp(x01, x11, v), w);
 }
 

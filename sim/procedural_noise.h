@@ -22,7 +22,6 @@ class ValueNoise3 {
   double operator()(const Eigen::Vector3d& p, double octaves) const;
 
  private:
-  double Lattice(std::int64_t x, std::int64_t y, std::int64_t z) const;
   double Octave(const Eigen::Vector3d& p) const;
   std::uint64_t seed_;
   int octaves_;

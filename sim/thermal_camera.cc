@@ -112,22 +112,25 @@ void ThermalCamera::ForceFfc(std::int64_t t_ns) {
 cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const cv::Mat& normalized,
                               const Eigen::Isometry3d& T_W_C) const {
   const int W = ids.cols, H = ids.rows, n_materials = static_cast<int>(geom_materials_.size());
-  auto has_detail = [&](int id) { return id >= 0 && id < n_materials && geom_materials_[id].detail_amplitude_K > 0.0; };
-  if (std::none_of(geom_materials_.begin(), geom_materials_.end(),
-                   [](const ThermalMaterial& m) { return m.detail_amplitude_K > 0.0; }))
-    return cv::Mat();
+  // Per geom: whether its material has detail (ids outside: background).
+  std::vector<unsigned char> detailed(n_materials);
+  for (int g = 0; g < n_materials; ++g) detailed[g] = geom_materials_[g].detail_amplitude_K > 0.0;
+  if (std::find(detailed.begin(), detailed.end(), 1) == detailed.end()) return cv::Mat();
+  auto has_detail = [&](int id) { return id >= 0 && id < n_materials && detailed[id]; };
   // World points of the pixels on detailed surfaces (only those are read:
   // SurfaceFootprint reads neighbours on the same surface).
   cv::Mat p_W(H, W, CV_32FC3);
   bool any = false;
-  for (int v = 0; v < H; ++v)
+  for (int v = 0; v < H; ++v) {
+    const int* id_row = ids.ptr<int>(v);
     for (int u = 0; u < W; ++u) {
-      if (!has_detail(ids.at<int>(v, u))) continue;
+      if (!has_detail(id_row[u])) continue;
       any = true;
       const cv::Vec2f x_n = normalized.at<cv::Vec2f>(v, u);
       const Eigen::Vector3f p = (T_W_C * (depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0))).cast<float>();
       p_W.at<cv::Vec3f>(v, u) = {p.x(), p.y(), p.z()};
     }
+  }
   cv::Mat detail = cv::Mat::zeros(H, W, CV_32F);
   if (!any) return detail;
   for (int v = 0; v < H; ++v)
