@@ -24,6 +24,16 @@ cv::Mat MatOf(const Image& image) {
   return cv::Mat(image.height, image.width, type, const_cast<std::uint8_t*>(image.data.data()));
 }
 
+// P ← ½(P + Pᵀ) in place: each pair of mirrored entries gets the same sum
+// (a + b = b + a), bit for bit what the expression with a temporary gives.
+void Symmetrize(Eigen::MatrixXd& P) {
+  const Eigen::Index n = P.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    for (Eigen::Index i = j + 1; i < n; ++i) P(i, j) = P(j, i) = 0.5 * (P(i, j) + P(j, i));
+    P(j, j) = 0.5 * (P(j, j) + P(j, j));
+  }
+}
+
 bool AllFinite(const FilterState& x) {
   bool ok = x.p_W.allFinite() && x.v_W.allFinite() && x.q_W_B.coeffs().allFinite() && x.b_a.allFinite() &&
             x.b_g.allFinite();
@@ -222,10 +232,10 @@ void Ekf::AddImage(const Image& image) {
 void Ekf::PropagateTo(std::int64_t t_ns, const ImuSample& held) {
   if (t_ns <= t_ns_) return;
   const double dt = ToSeconds(t_ns - t_ns_);
-  Transition tr;
-  FilterState next = Propagate(x_, held.omega_B, held.f_B, dt, &tr);
+  FilterState next = Propagate(x_, held.omega_B, held.f_B, dt, &transition_);
   const std::array<bool, kCameras> online = {cams_[0].params.estimate_extrinsics, cams_[1].params.estimate_extrinsics};
-  PropagateCovariance(P_, x_, tr, noise_, online);  // the state before the step: its landmarks and owners
+  // The state before the step: its landmarks and owners.
+  PropagateCovariance(P_, x_, transition_, noise_, online, &F_P_);
   x_ = std::move(next);
   t_ns_ = t_ns;
 }
@@ -329,7 +339,7 @@ bool Ekf::UpdateLandmark(int slot, const ImagePyramid& pyramid, int camera) {
   const Eigen::MatrixXd K = P_.middleCols<2>(k) * H.transpose() * S.inverse();
   x_ = BoxPlus(x_, K * r);
   P_.noalias() -= K * S * K.transpose();
-  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  Symmetrize(P_);
   track.failures = 0;
   ++track.updates;
   const LandmarkState& updated = x_.landmarks[static_cast<std::size_t>(slot)];
@@ -473,7 +483,7 @@ void Ekf::ProcessImage(const Image& image) {
     cam.dropped = false;
     cam.last_active_ns = t_ns_;
     const cv::Mat img = MatOf(image);
-    const ImagePyramid pyramid(img, params_.patch.last_level + 1);
+    const ImagePyramid pyramid(img, params_.patch.last_level + 1, params_.patch.first_level);
     for (int i = 0; i < params_.max_landmarks; ++i) {
       const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];
       if (!l.active || l.camera != c) continue;

@@ -256,6 +256,8 @@ class Ekf {
   FilterState x_;
   FilterState last_good_;  // after the last frame with a finite state
   Eigen::MatrixXd P_;
+  Transition transition_;  // of the last IMU step, kept so that its storage is reused
+  Eigen::MatrixXd F_P_;    // PropagateCovariance's workspace
   std::vector<Track> tracks_;
   std::deque<Image> queue_;  // time order of exposure
   std::vector<FrameReport> reports_;

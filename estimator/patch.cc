@@ -22,17 +22,66 @@ bool Sample(const cv::Mat& img, double x, double y, float* value) {
 
 double Offset(int j, int size) { return j - 0.5 * size + 0.5; }
 
+// OpenCV's default border (reflect-101) for index i of [0, n), n ≥ 2.
+int Reflect101(int i, int n) {
+  while (i < 0 || i >= n) i = i < 0 ? -i : 2 * n - 2 - i;
+  return i;
+}
+
+// Built for AVX2 as well as the x86-64 baseline, picked at load time (the
+// integer sums are the same either way).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MURK_ALSO_AVX2 __attribute__((target_clones("avx2", "default")))
+#else
+#define MURK_ALSO_AVX2
+#endif
+
+// cv::pyrDown of the float copy of an 8- or 16-bit image, from the integers
+// and without that copy.  The kernel k = [1 4 6 4 1]ᵀ·[1 4 6 4 1]/256
+// weighs a pixel by at most 256·65535 < 2^24 before the final /256, so every
+// partial sum OpenCV forms in float is an exact integer, whatever its order:
+// the integer sum times 1/256 is its result bit for bit.  Per output row:
+// the vertical sum of its five image rows (reflect-101), then the
+// horizontal one of that row.
+template <class T>
+MURK_ALSO_AVX2 cv::Mat PyrDownOfIntegers(const cv::Mat& image) {
+  const int w = image.cols, h = image.rows, dw = (w + 1) / 2, dh = (h + 1) / 2;
+  cv::Mat out(dh, dw, CV_32F);
+  std::vector<std::int32_t> column_sums(static_cast<std::size_t>(w));
+  std::int32_t* v = column_sums.data();
+  const int inner_end = (w - 1) / 2;  // 1 ≤ x < inner_end: all of 2x − 2 … 2x + 2 inside (w ≥ 3)
+  for (int y = 0; y < dh; ++y) {
+    const T* a = image.ptr<T>(Reflect101(2 * y - 2, h));
+    const T* b = image.ptr<T>(Reflect101(2 * y - 1, h));
+    const T* c = image.ptr<T>(Reflect101(2 * y, h));
+    const T* d = image.ptr<T>(Reflect101(2 * y + 1, h));
+    const T* e = image.ptr<T>(Reflect101(2 * y + 2, h));
+    for (int x = 0; x < w; ++x) v[x] = a[x] + e[x] + 4 * (b[x] + d[x]) + 6 * c[x];
+    float* o = out.ptr<float>(y);
+    auto reflected = [&](int x) {
+      return v[Reflect101(2 * x - 2, w)] + v[Reflect101(2 * x + 2, w)] +
+             4 * (v[Reflect101(2 * x - 1, w)] + v[Reflect101(2 * x + 1, w)]) + 6 * v[Reflect101(2 * x, w)];
+    };
+    constexpr float kScale = 1.0f / 256.0f;
+    o[0] = static_cast<float>(reflected(0)) * kScale;
+    for (int x = 1; x < inner_end; ++x)
+      o[x] = static_cast<float>(v[2 * x - 2] + v[2 * x + 2] + 4 * (v[2 * x - 1] + v[2 * x + 1]) + 6 * v[2 * x]) * kScale;
+    for (int x = std::max(1, inner_end); x < dw; ++x) o[x] = static_cast<float>(reflected(x)) * kScale;
+  }
+  return out;
+}
+
 }  // namespace
 
-ImagePyramid::ImagePyramid(const cv::Mat& image, int levels) {
-  cv::Mat f;
-  image.convertTo(f, CV_32F);
-  levels_.push_back(f);
-  for (int l = 1; l < levels; ++l) {
-    cv::Mat down;
-    cv::pyrDown(levels_.back(), down);
-    levels_.push_back(down);
-  }
+ImagePyramid::ImagePyramid(const cv::Mat& image, int levels, int first_level) {
+  levels_.resize(static_cast<std::size_t>(std::max(levels, 1)));
+  const bool integers = (image.type() == CV_8U || image.type() == CV_16U) && image.cols >= 3 && image.rows >= 3;
+  if (first_level <= 0 || levels < 2 || !integers) image.convertTo(levels_[0], CV_32F);
+  if (levels >= 2)
+    levels_[1] = !integers ? [&] { cv::Mat down; cv::pyrDown(levels_[0], down); return down; }()
+                 : image.type() == CV_8U ? PyrDownOfIntegers<std::uint8_t>(image)
+                                         : PyrDownOfIntegers<std::uint16_t>(image);
+  for (std::size_t l = 2; l < levels_.size(); ++l) cv::pyrDown(levels_[l - 1], levels_[l]);
 }
 
 bool ExtractPatch(const ImagePyramid& pyramid, const Eigen::Vector2d& uv, const PatchParams& p,

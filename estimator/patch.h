@@ -51,7 +51,9 @@ struct PatchParams {
 class ImagePyramid {
  public:
   /// From an 8- or 16-bit single-channel image, levels 0..`levels`-1 as float.
-  ImagePyramid(const cv::Mat& image, int levels);
+  /// Level 1 is summed from the integers (bit for bit pyrDown of level 0);
+  /// with `first_level` ≥ 1 level 0 itself is left empty (nothing reads it).
+  ImagePyramid(const cv::Mat& image, int levels, int first_level = 0);
   const cv::Mat& level(int l) const { return levels_[static_cast<std::size_t>(l)]; }
   int levels() const { return static_cast<int>(levels_.size()); }
 

@@ -101,20 +101,25 @@ FilterState Propagate(const FilterState& x, const Eigen::Vector3d& omega_m, cons
 }
 
 void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transition& t,
-                         const ProcessNoise& noise, const std::array<bool, kCameras>& extrinsics_online) {
+                         const ProcessNoise& noise, const std::array<bool, kCameras>& extrinsics_online,
+                         Eigen::MatrixXd* workspace) {
   const int D = static_cast<int>(P.rows());
   const int R = kLandmarkStart;
   std::vector<int> active;
   for (std::size_t i = 0; i < x.landmarks.size(); ++i)
     if (x.landmarks[i].active) active.push_back(static_cast<int>(i));
 
-  // A = F·P (rows), then P' = A·Fᵀ (columns).
-  // F_robot's rows below δθ are identity rows (biases, extrinsics).
+  // A = F·P (rows), then P' = A·Fᵀ (columns).  Every block is written once:
+  // F_robot's rows below δθ are identity rows (biases, extrinsics), copied;
+  // a free slot's rows of A and columns of P' are zero.
   constexpr int kMoving = kBa;  // δp, δv, δθ
-  Eigen::MatrixXd A(D, D);
-  A.topRows(R) = P.topRows(R);
+  Eigen::MatrixXd local;
+  Eigen::MatrixXd& A = workspace ? *workspace : local;
+  A.resize(D, D);
+  A.middleRows(kMoving, R - kMoving) = P.middleRows(kMoving, R - kMoving);
   A.topRows(kMoving).noalias() = t.F_robot.topRows<kMoving>() * P.topRows(R);
-  A.bottomRows(D - R).setZero();
+  for (std::size_t i = 0; i < x.landmarks.size(); ++i)
+    if (!x.landmarks[i].active) A.middleRows<3>(LandmarkIndex(static_cast<int>(i))).setZero();
   for (int i : active) {
     const int k = LandmarkIndex(i);
     // F_landmark_robot is non-zero on δv, δθ (adjacent), δb_g and the owner
@@ -126,9 +131,10 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
     A.middleRows<3>(k).noalias() += G.middleCols<6>(c) * P.middleRows<6>(c);
     A.middleRows<3>(k).noalias() += t.F_landmark[i] * P.middleRows<3>(k);
   }
-  P.leftCols(R) = A.leftCols(R);
+  P.middleCols(kMoving, R - kMoving) = A.middleCols(kMoving, R - kMoving);
   P.leftCols(kMoving).noalias() = A.leftCols(R) * t.F_robot.topRows<kMoving>().transpose();
-  P.rightCols(D - R).setZero();
+  for (std::size_t i = 0; i < x.landmarks.size(); ++i)
+    if (!x.landmarks[i].active) P.middleCols<3>(LandmarkIndex(static_cast<int>(i))).setZero();
   for (int i : active) {
     const int k = LandmarkIndex(i);
     const Matrix3x27& G = t.F_landmark_robot[i];
@@ -149,15 +155,17 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
   P.block<3, 3>(kP, kV) += qa * t.G_p_accel * t.G_v_accel.transpose();
   P.block<3, 3>(kV, kP) += qa * t.G_v_accel * t.G_p_accel.transpose();
   // Gyro noise moves the attitude and every landmark: G_l = ∂l'/∂δb_g.
+  // (qg·G_a is formed once per row block; qg·G_a·G_bᵀ multiplies it the same.)
   std::vector<int> rows = {kTheta};
   std::vector<Eigen::Matrix3d> G = {t.G_theta_gyro};
   for (int i : active) {
     rows.push_back(LandmarkIndex(i));
     G.push_back(t.F_landmark_robot[i].block<3, 3>(0, kBg));
   }
-  for (std::size_t a = 0; a < rows.size(); ++a)
-    for (std::size_t b = 0; b < rows.size(); ++b)
-      P.block<3, 3>(rows[a], rows[b]) += qg * G[a] * G[b].transpose();
+  for (std::size_t a = 0; a < rows.size(); ++a) {
+    const Eigen::Matrix3d qG_a = qg * G[a];
+    for (std::size_t b = 0; b < rows.size(); ++b) P.block<3, 3>(rows[a], rows[b]).noalias() += qG_a * G[b].transpose();
+  }
   const double wa = imu.accel_random_walk_m_s3_rthz, wg = imu.gyro_random_walk_rad_s2_rthz;
   P.block<3, 3>(kBa, kBa).diagonal().array() += wa * wa * dt;
   P.block<3, 3>(kBg, kBg).diagonal().array() += wg * wg * dt;

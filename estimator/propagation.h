@@ -81,7 +81,10 @@ struct ProcessNoise {
 
 /// P ← F·P·Fᵀ + Q, using F's structure (robot block, block-diagonal
 /// landmark part): O((27 + 3n)·n) per landmark instead of a dense product.
+/// `workspace`, if given, holds the intermediate F·P between calls (no
+/// allocation per step); its contents on entry do not matter.
 void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transition& t,
-                         const ProcessNoise& noise, const std::array<bool, kCameras>& extrinsics_online);
+                         const ProcessNoise& noise, const std::array<bool, kCameras>& extrinsics_online,
+                         Eigen::MatrixXd* workspace = nullptr);
 
 }  // namespace murk::estimator

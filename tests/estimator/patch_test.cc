@@ -126,5 +126,27 @@ TEST(Patch, FlatImageIsNotUsableAndBorderPatchesDoNotFit) {
   EXPECT_FALSE(ExtractPatch(p, Eigen::Vector2d(3, 120), params, &patch));
 }
 
+TEST(Pyramid, LevelsAreBitForBitPyrDownOfTheFloatImage) {
+  // Full-range random pixels (the largest sums), even and odd sizes.
+  for (const int type : {CV_8U, CV_16U})
+    for (const cv::Size size : {cv::Size(644, 482), cv::Size(640, 512), cv::Size(31, 17), cv::Size(4, 3)}) {
+      cv::Mat image(size, type);
+      cv::RNG rng(11);
+      rng.fill(image, cv::RNG::UNIFORM, 0, type == CV_8U ? 256 : 65536);
+      std::vector<cv::Mat> expected(3);
+      image.convertTo(expected[0], CV_32F);
+      for (int l = 1; l < 3; ++l) cv::pyrDown(expected[l - 1], expected[l]);
+      const ImagePyramid all(image, 3), upper(image, 3, 1);
+      EXPECT_TRUE(upper.level(0).empty());
+      for (int l = 0; l < 3; ++l) {
+        ASSERT_EQ(all.level(l).size(), expected[l].size()) << size << " level " << l;
+        EXPECT_EQ(cv::norm(all.level(l), expected[l], cv::NORM_INF), 0.0) << size << " level " << l;
+        if (l > 0) {
+          EXPECT_EQ(cv::norm(upper.level(l), expected[l], cv::NORM_INF), 0.0) << size << " level " << l;
+        }
+      }
+    }
+}
+
 }  // namespace
 }  // namespace murk::estimator

@@ -224,6 +224,24 @@ TEST(CovariancePropagation, StructuredProductEqualsTheDenseOne) {
   EXPECT_GT(Q.block(CameraIndex(0), CameraIndex(0), 6, 6).cwiseAbs().maxCoeff(), 0.0);
 }
 
+TEST(CovariancePropagation, AReusedWorkspaceGivesTheSameBits) {
+  const FilterState x = MovingState();
+  Transition t;
+  Propagate(x, kOmega, kForce, 0.005, &t);
+  const int D = x.dim();
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(D, D);
+  Eigen::MatrixXd P = A * A.transpose();
+  P.middleRows<3>(LandmarkIndex(1)).setZero();
+  P.middleCols<3>(LandmarkIndex(1)).setZero();
+  const ProcessNoise noise;
+  Eigen::MatrixXd fresh = P, reused = P;
+  Eigen::MatrixXd workspace = Eigen::MatrixXd::Constant(D, D, 7.0);  // left over from another step
+  PropagateCovariance(fresh, x, t, noise, {true, true});
+  PropagateCovariance(reused, x, t, noise, {true, true}, &workspace);
+  EXPECT_TRUE((fresh.array() == reused.array()).all());
+  EXPECT_EQ(reused.middleCols<3>(LandmarkIndex(1)).cwiseAbs().maxCoeff(), 0.0);  // the free slot stays free
+}
+
 }  // namespace
 }  // namespace murk::estimator
 
