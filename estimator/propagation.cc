@@ -109,40 +109,47 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
   for (std::size_t i = 0; i < x.landmarks.size(); ++i)
     if (x.landmarks[i].active) active.push_back(static_cast<int>(i));
 
-  // A = F·P (rows), then P' = A·Fᵀ (columns).  Every block is written once:
-  // F_robot's rows below δθ are identity rows (biases, extrinsics), copied;
-  // a free slot's rows of A and columns of P' are zero.
+  // A = F·P (rows), then P' = A·Fᵀ (columns), using P' = P'ᵀ: the robot
+  // columns are formed for every row, a landmark's columns from its own row
+  // block down, and the rest mirrored.  A is then needed only left of and on
+  // its block diagonal: robot rows on the robot columns, landmark row block
+  // k on columns [0, k + 3).  F_robot's rows below δθ are identity rows
+  // (biases, extrinsics), copied; a free slot's rows of A and columns of P'
+  // are zero.
   constexpr int kMoving = kBa;  // δp, δv, δθ
   Eigen::MatrixXd local;
   Eigen::MatrixXd& A = workspace ? *workspace : local;
   A.resize(D, D);
-  A.middleRows(kMoving, R - kMoving) = P.middleRows(kMoving, R - kMoving);
-  A.topRows(kMoving).noalias() = t.F_robot.topRows<kMoving>() * P.topRows(R);
+  A.block(kMoving, 0, R - kMoving, R) = P.block(kMoving, 0, R - kMoving, R);
+  A.topLeftCorner(kMoving, R).noalias() = t.F_robot.topRows<kMoving>() * P.topLeftCorner(R, R);
   for (std::size_t i = 0; i < x.landmarks.size(); ++i)
     if (!x.landmarks[i].active) A.middleRows<3>(LandmarkIndex(static_cast<int>(i))).setZero();
   for (int i : active) {
-    const int k = LandmarkIndex(i);
+    const int k = LandmarkIndex(i), n = k + 3;
     // F_landmark_robot is non-zero on δv, δθ (adjacent), δb_g and the owner
     // camera's δφ, δt only.
     const Matrix3x27& G = t.F_landmark_robot[i];
     const int c = CameraIndex(x.landmarks[static_cast<std::size_t>(i)].camera);
-    A.middleRows<3>(k).noalias() = G.middleCols<6>(kV) * P.middleRows<6>(kV);
-    A.middleRows<3>(k).noalias() += G.middleCols<3>(kBg) * P.middleRows<3>(kBg);
-    A.middleRows<3>(k).noalias() += G.middleCols<6>(c) * P.middleRows<6>(c);
-    A.middleRows<3>(k).noalias() += t.F_landmark[i] * P.middleRows<3>(k);
+    auto A_k = A.block<3, Eigen::Dynamic>(k, 0, 3, n);
+    A_k.noalias() = G.middleCols<6>(kV) * P.block<6, Eigen::Dynamic>(kV, 0, 6, n);
+    A_k.noalias() += G.middleCols<3>(kBg) * P.block<3, Eigen::Dynamic>(kBg, 0, 3, n);
+    A_k.noalias() += G.middleCols<6>(c) * P.block<6, Eigen::Dynamic>(c, 0, 6, n);
+    A_k.noalias() += t.F_landmark[i] * P.block<3, Eigen::Dynamic>(k, 0, 3, n);
   }
   P.middleCols(kMoving, R - kMoving) = A.middleCols(kMoving, R - kMoving);
   P.leftCols(kMoving).noalias() = A.leftCols(R) * t.F_robot.topRows<kMoving>().transpose();
   for (std::size_t i = 0; i < x.landmarks.size(); ++i)
     if (!x.landmarks[i].active) P.middleCols<3>(LandmarkIndex(static_cast<int>(i))).setZero();
-  for (int i : active) {
-    const int k = LandmarkIndex(i);
+  for (int i : active) {  // ascending: the rows above k are final when mirrored
+    const int k = LandmarkIndex(i), m = D - k;
     const Matrix3x27& G = t.F_landmark_robot[i];
     const int c = CameraIndex(x.landmarks[static_cast<std::size_t>(i)].camera);
-    P.middleCols<3>(k).noalias() = A.middleCols<6>(kV) * G.middleCols<6>(kV).transpose();
-    P.middleCols<3>(k).noalias() += A.middleCols<3>(kBg) * G.middleCols<3>(kBg).transpose();
-    P.middleCols<3>(k).noalias() += A.middleCols<6>(c) * G.middleCols<6>(c).transpose();
-    P.middleCols<3>(k).noalias() += A.middleCols<3>(k) * t.F_landmark[i].transpose();
+    auto P_k = P.block<Eigen::Dynamic, 3>(k, k, m, 3);
+    P_k.noalias() = A.block<Eigen::Dynamic, 6>(k, kV, m, 6) * G.middleCols<6>(kV).transpose();
+    P_k.noalias() += A.block<Eigen::Dynamic, 3>(k, kBg, m, 3) * G.middleCols<3>(kBg).transpose();
+    P_k.noalias() += A.block<Eigen::Dynamic, 6>(k, c, m, 6) * G.middleCols<6>(c).transpose();
+    P_k.noalias() += A.block<Eigen::Dynamic, 3>(k, k, m, 3) * t.F_landmark[i].transpose();
+    P.block<Eigen::Dynamic, 3>(0, k, k, 3) = P.block<3, Eigen::Dynamic>(k, 0, 3, k).transpose();
   }
 
   // Q: white noise of the step (densities σ² over dt) and random walks.
@@ -155,7 +162,7 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
   P.block<3, 3>(kP, kV) += qa * t.G_p_accel * t.G_v_accel.transpose();
   P.block<3, 3>(kV, kP) += qa * t.G_v_accel * t.G_p_accel.transpose();
   // Gyro noise moves the attitude and every landmark: G_l = ∂l'/∂δb_g.
-  // (qg·G_a is formed once per row block; qg·G_a·G_bᵀ multiplies it the same.)
+  // The (a, b) block and its mirror get one product, so P stays symmetric.
   std::vector<int> rows = {kTheta};
   std::vector<Eigen::Matrix3d> G = {t.G_theta_gyro};
   for (int i : active) {
@@ -164,7 +171,12 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
   }
   for (std::size_t a = 0; a < rows.size(); ++a) {
     const Eigen::Matrix3d qG_a = qg * G[a];
-    for (std::size_t b = 0; b < rows.size(); ++b) P.block<3, 3>(rows[a], rows[b]).noalias() += qG_a * G[b].transpose();
+    P.block<3, 3>(rows[a], rows[a]).noalias() += qG_a * G[a].transpose();
+    for (std::size_t b = a + 1; b < rows.size(); ++b) {
+      const Eigen::Matrix3d Q_ab = qG_a * G[b].transpose();
+      P.block<3, 3>(rows[a], rows[b]) += Q_ab;
+      P.block<3, 3>(rows[b], rows[a]) += Q_ab.transpose();
+    }
   }
   const double wa = imu.accel_random_walk_m_s3_rthz, wg = imu.gyro_random_walk_rad_s2_rthz;
   P.block<3, 3>(kBa, kBa).diagonal().array() += wa * wa * dt;

@@ -80,7 +80,10 @@ struct ProcessNoise {
 };
 
 /// P ← F·P·Fᵀ + Q, using F's structure (robot block, block-diagonal
-/// landmark part): O((27 + 3n)·n) per landmark instead of a dense product.
+/// landmark part): O((27 + 3n)·n) per landmark instead of a dense product,
+/// and P' = P'ᵀ: a landmark's columns are formed from its own row block
+/// down and mirrored above it (exact mirrors off the 3×3 diagonal blocks),
+/// which halves the landmark work.
 /// `workspace`, if given, holds the intermediate F·P between calls (no
 /// allocation per step); its contents on entry do not matter.
 void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transition& t,

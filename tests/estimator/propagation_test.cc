@@ -218,6 +218,11 @@ TEST(CovariancePropagation, StructuredProductEqualsTheDenseOne) {
   const Eigen::MatrixXd F = DenseF(x, t);
   const Eigen::MatrixXd dense = F * P0 * F.transpose() + Q;
   EXPECT_LT((P - dense).cwiseAbs().maxCoeff(), 1e-9 * P0.cwiseAbs().maxCoeff());
+  // Above each landmark's diagonal block its columns mirror its rows, bit for bit.
+  for (std::size_t i = 0; i < x.landmarks.size(); ++i) {
+    const int k = LandmarkIndex(static_cast<int>(i));
+    EXPECT_TRUE((P.block(0, k, k, 3).array() == P.block(k, 0, 3, k).transpose().array()).all()) << "slot " << i;
+  }
   // Q: the gyro's noise couples attitude and landmarks, frozen extrinsics get none.
   EXPECT_GT(Q.block(kTheta, LandmarkIndex(0), 3, 3).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(Q.block(CameraIndex(1), CameraIndex(1), 6, 6).cwiseAbs().maxCoeff(), 0.0);
