@@ -218,10 +218,33 @@ TEST(CovariancePropagation, StructuredProductEqualsTheDenseOne) {
   const Eigen::MatrixXd F = DenseF(x, t);
   const Eigen::MatrixXd dense = F * P0 * F.transpose() + Q;
   EXPECT_LT((P - dense).cwiseAbs().maxCoeff(), 1e-9 * P0.cwiseAbs().maxCoeff());
+  // Above each landmark's diagonal block its columns mirror its rows, bit for bit.
+  for (std::size_t i = 0; i < x.landmarks.size(); ++i) {
+    const int k = LandmarkIndex(static_cast<int>(i));
+    EXPECT_TRUE((P.block(0, k, k, 3).array() == P.block(k, 0, 3, k).transpose().array()).all()) << "slot " << i;
+  }
   // Q: the gyro's noise couples attitude and landmarks, frozen extrinsics get none.
   EXPECT_GT(Q.block(kTheta, LandmarkIndex(0), 3, 3).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(Q.block(CameraIndex(1), CameraIndex(1), 6, 6).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_GT(Q.block(CameraIndex(0), CameraIndex(0), 6, 6).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(CovariancePropagation, AReusedWorkspaceGivesTheSameBits) {
+  const FilterState x = MovingState();
+  Transition t;
+  Propagate(x, kOmega, kForce, 0.005, &t);
+  const int D = x.dim();
+  const Eigen::MatrixXd A = Eigen::MatrixXd::Random(D, D);
+  Eigen::MatrixXd P = A * A.transpose();
+  P.middleRows<3>(LandmarkIndex(1)).setZero();
+  P.middleCols<3>(LandmarkIndex(1)).setZero();
+  const ProcessNoise noise;
+  Eigen::MatrixXd fresh = P, reused = P;
+  Eigen::MatrixXd workspace = Eigen::MatrixXd::Constant(D, D, 7.0);  // left over from another step
+  PropagateCovariance(fresh, x, t, noise, {true, true});
+  PropagateCovariance(reused, x, t, noise, {true, true}, &workspace);
+  EXPECT_TRUE((fresh.array() == reused.array()).all());
+  EXPECT_EQ(reused.middleCols<3>(LandmarkIndex(1)).cwiseAbs().maxCoeff(), 0.0);  // the free slot stays free
 }
 
 }  // namespace
