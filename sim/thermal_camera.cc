@@ -133,6 +133,7 @@ cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const 
   }
   cv::Mat detail = cv::Mat::zeros(H, W, CV_32F);
   if (!any) return detail;
+  ValueNoise3::Cache detail_cache;  // neighbouring pixels share lattice cells
   for (int v = 0; v < H; ++v)
     for (int u = 0; u < W; ++u) {
       const int id = ids.at<int>(v, u);
@@ -143,7 +144,8 @@ cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const 
       const double octaves = ResolvedOctaves(scale, s);
       if (octaves <= 0.0) continue;
       const cv::Vec3f p = p_W.at<cv::Vec3f>(v, u);
-      detail.at<float>(v, u) = static_cast<float>(detail_(Eigen::Vector3d(p[0], p[1], p[2]) / scale, octaves) / 0.3);
+      detail.at<float>(v, u) =
+          static_cast<float>(detail_(Eigen::Vector3d(p[0], p[1], p[2]) / scale, octaves, &detail_cache) / 0.3);
     }
   return detail;
 }
@@ -209,6 +211,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
       grid_W.at<cv::Vec3d>(gy, gx) = {q.x(), q.y(), q.z()};
     }
   cv::Mat coarse(gh, gw, CV_32F);
+  ValueNoise3::Cache cache;  // neighbouring grid nodes share lattice cells
   for (int gy = 0; gy < gh; ++gy)
     for (int gx = 0; gx < gw; ++gx) {
       const int id = grid_ids.at<int>(gy, gx);
@@ -218,7 +221,8 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
       const double octaves = std::isfinite(footprint) ? ResolvedOctaves(scale, footprint) : kTextureOctaves;
       const cv::Vec3d q = grid_W.at<cv::Vec3d>(gy, gx);
       coarse.at<float>(gy, gx) = static_cast<float>(
-          texture_(Eigen::Vector3d(q[0], q[1], q[2]) / scale, std::clamp(octaves, 0.0, double(kTextureOctaves))) / 0.3);
+          texture_(Eigen::Vector3d(q[0], q[1], q[2]) / scale, std::clamp(octaves, 0.0, double(kTextureOctaves)), &cache) /
+          0.3);
     }
   const cv::Mat texture = UpsampleGrid(coarse, kStep, ids.size());
   const cv::Mat detail = Detail(ids, depth, rays, c.T_W_C);
