@@ -8,12 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <algorithm>
-#include <condition_variable>
-#include <deque>
-#include <exception>
 #include <map>
-#include <mutex>
-#include <thread>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -24,6 +19,7 @@
 
 #include "controller/attitude_controller.h"
 #include "models/cpu_clock.h"
+#include "models/serial_worker.h"
 #include "scenarios/estimator_run.h"
 #include "scenarios/flight_loop.h"
 #include "scenarios/trajectory_metrics.h"
@@ -55,80 +51,6 @@ template <class T>
 nlohmann::ordered_json OrNull(const std::optional<T>& v) {
   return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
 }
-
-// Hands each step's events, in order, to `consume`: on a thread of its own
-// (concurrent) or at once.  The physics runs at most kMaxQueued steps ahead;
-// a failure of `consume` is rethrown by the next Push or by Finish.
-class StepConsumer {
- public:
-  StepConsumer(bool concurrent, std::function<void(StepEvents&)> consume)
-      : consume_(std::move(consume)) {
-    if (concurrent) thread_ = std::thread([this] { Work(); });
-  }
-  ~StepConsumer() { Stop(); }
-
-  void Push(StepEvents events) {
-    if (!thread_.joinable()) {
-      consume_(events);
-      return;
-    }
-    std::unique_lock<std::mutex> lock(mutex_);
-    wake_.wait(lock, [&] { return failure_ || queue_.size() < kMaxQueued; });
-    if (failure_) std::rethrow_exception(failure_);
-    queue_.push_back(std::move(events));
-    wake_.notify_all();
-  }
-
-  /// Waits until every pushed step is consumed.
-  void Finish() {
-    Stop();
-    if (failure_) std::rethrow_exception(failure_);
-  }
-
- private:
-  static constexpr std::size_t kMaxQueued = 2000;
-
-  void Work() {
-    while (true) {
-      StepEvents events;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
-        if (queue_.empty()) return;
-        events = std::move(queue_.front());
-        queue_.pop_front();
-        wake_.notify_all();
-      }
-      try {
-        consume_(events);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex_);
-        failure_ = std::current_exception();
-        queue_.clear();
-        wake_.notify_all();
-        return;
-      }
-    }
-  }
-
-  void Stop() {
-    if (!thread_.joinable()) return;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    wake_.notify_all();
-    thread_.join();
-  }
-
-  std::function<void(StepEvents&)> consume_;
-  std::mutex mutex_;
-  std::condition_variable wake_;
-  std::deque<StepEvents> queue_;
-  bool stop_{false};
-  std::exception_ptr failure_;
-  std::thread thread_;
-};
 
 }  // namespace
 
@@ -228,7 +150,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   // The frames' side of the run (the filter, frame counts, sample frames and
   // video), on a thread of its own with more than one thread.
   CpuShares& cpu = metrics.cpu;
-  StepConsumer consumer(threads > 1, [&](StepEvents& ev) {
+  auto consume = [&](StepEvents& ev) {
     ev.AwaitFrames();
     if (estimator) estimator->OnStep(ev);
     for (const auto& frame : ev.frames) {
@@ -239,7 +161,9 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       (visible ? cpu.visible_formation_s : cpu.thermal_formation_s) += 1e-3 * frame.formation_cpu_ms;
       write_media(frame);
     }
-  });
+  };
+  constexpr std::size_t kMaxQueuedSteps = 2000;  // how far the physics may run ahead of it
+  SerialWorker consumer(threads > 1, kMaxQueuedSteps);
   const auto wall_start = std::chrono::steady_clock::now();
   const double loop_cpu_start_ms = ThreadCpuMs();
   try {
@@ -286,7 +210,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
         if (progress && m.t_ns % 50'000'000 == 0)
           progress(ToSeconds(loop.time_ns()), ToSeconds(loop.end_ns()));
       }
-      consumer.Push(std::move(ev));
+      // std::function wants a copyable task: the step (move-only futures) rides in a shared_ptr.
+      consumer.Post([&consume, step = std::make_shared<StepEvents>(std::move(ev))] { consume(*step); });
     }
   } catch (const std::exception& e) {
     metrics.status = e.what();

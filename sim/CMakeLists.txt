@@ -7,4 +7,4 @@ murk_folder_library(NAME sim
           obscurants.cc occupancy_builder.cc procedural_noise.cc renderer.cc rotor_model.cc
           thermal_camera.cc visible_camera.cc world.cc camera_system.cc image_view.cc
   PUBLIC_DEPS murk_models ${OpenCV_LIBS}
-  PRIVATE_DEPS mujoco::mujoco PkgConfig::OSMESA Threads::Threads)
+  PRIVATE_DEPS mujoco::mujoco PkgConfig::OSMESA)

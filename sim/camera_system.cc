@@ -3,63 +3,43 @@
 #include <algorithm>
 #include <cmath>
 #include <condition_variable>
-#include <deque>
 #include <functional>
 #include <mutex>
-#include <thread>
 
 #include "models/cpu_clock.h"
+#include "models/serial_worker.h"
 
 namespace murk::sim {
 
-// One camera's renderer and the queue of its work.  Concurrent: a thread of
-// its own runs the work in order, with a renderer made on that thread;
-// otherwise the work runs at once on the caller's thread.  Scenes come from
-// a small pool, so the physics runs at most that many frames ahead.
+// One camera's renderer and the work of its frames, in order
+// (models/serial_worker.h).  Concurrent: the renderer (its OSMesa context)
+// is made, used and freed on the lane's thread.  Scenes come from a small
+// pool, so the physics runs at most that many frames ahead.
 class CameraLane {
  public:
   using Job = std::function<CameraFrame(Renderer&, RenderScene&)>;
 
   CameraLane(const mjModel_* model, RenderView largest, bool shadows, bool concurrent)
-      : concurrent_(concurrent) {
+      : worker_(concurrent) {
     for (int i = 0; i < (concurrent ? kScenes : 1); ++i) {
       scenes_.push_back(std::make_unique<RenderScene>(model));
       free_.push_back(scenes_.back().get());
     }
-    if (!concurrent_) {
-      renderer_ = std::make_unique<Renderer>(model, largest.width, largest.height, shadows);
-      return;
-    }
-    // The renderer (its OSMesa context) is made on the lane's thread; a
-    // failure there is the constructor's.
-    std::promise<void> ready;
-    std::future<void> made = ready.get_future();
-    thread_ = std::thread([this, model, largest, shadows, &ready] {
+    std::promise<void> ready;  // a failure to make the renderer is the constructor's
+    worker_.Post([&] {
       try {
         renderer_ = std::make_unique<Renderer>(model, largest.width, largest.height, shadows);
         ready.set_value();
       } catch (...) {
         ready.set_exception(std::current_exception());
-        return;
       }
-      Work();
     });
-    try {
-      made.get();
-    } catch (...) {
-      thread_.join();
-      throw;
-    }
+    ready.get_future().get();
   }
 
   ~CameraLane() {
-    if (!thread_.joinable()) return;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stop_ = true;
-    }
-    wake_.notify_all();
-    thread_.join();
+    worker_.Post([this] { renderer_.reset(); });  // its GL objects, on the thread they belong to
+    worker_.Finish();
   }
 
   /// Takes the scene of the world now and queues `job` to render and form
@@ -69,7 +49,7 @@ class CameraLane {
     scene->Update(world.model(), world.data());
     auto promise = std::make_shared<std::promise<CameraFrame>>();
     std::future<CameraFrame> frame = promise->get_future();
-    Post([this, scene, promise, job = std::move(job)] {
+    worker_.Post([this, scene, promise, job = std::move(job)] {
       try {
         promise->set_value(job(*renderer_, *scene));
       } catch (...) {
@@ -80,39 +60,15 @@ class CameraLane {
     return frame;
   }
 
-  /// Queues `task` after the work already in the lane.
-  void Post(std::function<void()> task) {
-    if (!concurrent_) {
-      task();
-      return;
-    }
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      queue_.push_back(std::move(task));
-    }
-    wake_.notify_all();
-  }
+  /// Queues `task` after the frames already in the lane.
+  void Post(std::function<void()> task) { worker_.Post(std::move(task)); }
 
  private:
   static constexpr int kScenes = 3;
 
-  void Work() {
-    while (true) {
-      std::function<void()> task;
-      {
-        std::unique_lock<std::mutex> lock(mutex_);
-        wake_.wait(lock, [&] { return stop_ || !queue_.empty(); });
-        if (queue_.empty()) return;  // stopped, and nothing left to do
-        task = std::move(queue_.front());
-        queue_.pop_front();
-      }
-      task();
-    }
-  }
-
   RenderScene* AcquireScene() {
     std::unique_lock<std::mutex> lock(mutex_);
-    wake_.wait(lock, [&] { return !free_.empty(); });
+    released_.wait(lock, [&] { return !free_.empty(); });
     RenderScene* scene = free_.back();
     free_.pop_back();
     return scene;
@@ -123,18 +79,15 @@ class CameraLane {
       std::lock_guard<std::mutex> lock(mutex_);
       free_.push_back(scene);
     }
-    wake_.notify_all();
+    released_.notify_all();
   }
 
-  const bool concurrent_;
   std::unique_ptr<Renderer> renderer_;
   std::vector<std::unique_ptr<RenderScene>> scenes_;
   std::mutex mutex_;
-  std::condition_variable wake_;
-  std::deque<std::function<void()>> queue_;
+  std::condition_variable released_;
   std::vector<RenderScene*> free_;
-  bool stop_{false};
-  std::thread thread_;
+  SerialWorker worker_;  // last: its thread stops before the members above go
 };
 
 namespace {

@@ -7,7 +7,6 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <cstring>
 #include <stdexcept>
 #include <string>
 
