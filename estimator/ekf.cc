@@ -17,7 +17,7 @@ namespace {
 
 constexpr double kMaxWarpAreaRatio = 4.0;  // a patch's area scale, either way
 
-const char* NameOf(int c) { return c == 1 ? "thermal" : "visible"; }
+const char* NameOf(int c) { return murk::NameOf(kCameraIds[static_cast<std::size_t>(c)]); }
 
 cv::Mat MatOf(const Image& image) {
   const int type = image.format == Image::Format::kMono16 ? CV_16U : CV_8U;
@@ -42,8 +42,6 @@ bool AllFinite(const FilterState& x) {
 }
 
 }  // namespace
-
-int CameraOf(const std::string& name) { return name == "thermal" ? 1 : 0; }
 
 bool ProjectLandmark(const CameraModel& model, const LandmarkState& l, Eigen::Vector2d* uv,
                      Eigen::Matrix2d* d_uv_d_mu) {
@@ -209,15 +207,15 @@ void Ekf::AddImu(const ImuSample& sample) {
 }
 
 std::int64_t Ekf::ExposureNs(const Image& image) const {
-  return image.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(CameraOf(image.camera))].time_offset_s);
+  return image.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(IndexOf(image.camera))].time_offset_s);
 }
 
 void Ekf::AddImage(const Image& image) {
-  const int c = CameraOf(image.camera);
+  const int c = IndexOf(image.camera);
   if (!initialized_ || !cams_[static_cast<std::size_t>(c)].enabled) return;
   const std::int64_t t_exp = ExposureNs(image);
   if (t_exp < t_ns_) {
-    Log(image.t_ns, std::string(image.camera) + ": image older than the filter, skipped");
+    Log(image.t_ns, std::string(murk::NameOf(image.camera)) + ": image older than the filter, skipped");
     return;
   }
   if (t_exp == t_ns_ && queue_.empty()) {
@@ -243,9 +241,10 @@ void Ekf::PropagateTo(std::int64_t t_ns, const ImuSample& held) {
 Odometry Ekf::Estimate() const {
   Odometry o;
   o.t_ns = t_ns_;
-  o.p_W = x_.p_W;
+  o.p_W_B = x_.p_W;
   o.q_W_B = x_.q_W_B;
   o.v_W = x_.v_W;
+  if (last_sample_) o.omega_B = last_sample_->omega_B - x_.b_g;
   o.pose_covariance.topLeftCorner<3, 3>() = P_.block<3, 3>(kP, kP);
   o.pose_covariance.topRightCorner<3, 3>() = P_.block<3, 3>(kP, kTheta);
   o.pose_covariance.bottomLeftCorner<3, 3>() = P_.block<3, 3>(kTheta, kP);
@@ -379,7 +378,7 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
       cv::circle(allowed, cv::Point(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y()))),
                  static_cast<int>(cam.params.min_feature_distance_px), cv::Scalar(0), cv::FILLED);
   }
-  cam.last_candidates = DetectCorners(image, allowed, corners_, NameOf(camera));
+  cam.last_candidates = DetectCorners(image, allowed, corners_, kCameraIds[static_cast<std::size_t>(camera)]);
   std::vector<CornerCandidate> ranked = BestAcrossCameras({cams_[0].last_candidates, cams_[1].last_candidates}, corners_);
   if (ranked.size() > free_slots.size()) ranked.resize(free_slots.size());
   double rho0 = params_.initial_inverse_depth;
@@ -392,7 +391,7 @@ void Ekf::InsertLandmarks(int camera, const cv::Mat& image, const ImagePyramid& 
   std::vector<cv::Point2f> taken;
   const double d2_min = cam.params.min_feature_distance_px * cam.params.min_feature_distance_px;
   for (const auto& c : ranked) {
-    if (c.camera != NameOf(camera)) continue;
+    if (IndexOf(c.camera) != camera) continue;
     bool near = false;  // keep new landmarks apart from each other too
     for (const auto& q : taken) near = near || (c.uv.x - q.x) * (c.uv.x - q.x) + (c.uv.y - q.y) * (c.uv.y - q.y) < d2_min;
     if (near) continue;
@@ -465,7 +464,7 @@ void Ekf::CheckHealth(std::int64_t t_ns) {
 
 void Ekf::ProcessImage(const Image& image) {
   const double cpu0 = ThreadCpuMs();
-  const int c = CameraOf(image.camera);
+  const int c = IndexOf(image.camera);
   CameraRuntime& cam = cams_[static_cast<std::size_t>(c)];
   FrameReport report;
   report.camera = image.camera;
@@ -473,12 +472,12 @@ void Ekf::ProcessImage(const Image& image) {
                                        std::memcmp(cam.last_data.data(), image.data.data(), image.data.size()) == 0);
   cam.last_data = image.data;
   if (frozen) {
-    if (!cam.suspended) Log(t_ns_, image.camera + ": frozen frame, updates suspended");
+    if (!cam.suspended) Log(t_ns_, std::string(murk::NameOf(image.camera)) + ": frozen frame, updates suspended");
     cam.suspended = true;
     report.suspended = true;
   } else {
-    if (cam.suspended) Log(t_ns_, image.camera + ": frames move again, updates resumed");
-    if (cam.dropped) Log(t_ns_, image.camera + ": frames again after a dropout, new landmarks");
+    if (cam.suspended) Log(t_ns_, std::string(murk::NameOf(image.camera)) + ": frames move again, updates resumed");
+    if (cam.dropped) Log(t_ns_, std::string(murk::NameOf(image.camera)) + ": frames again after a dropout, new landmarks");
     cam.suspended = false;
     cam.dropped = false;
     cam.last_active_ns = t_ns_;

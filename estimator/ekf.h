@@ -145,21 +145,10 @@ struct EkfParams {
   }
 };
 
-/// The filter's estimate at a time: pose, velocity, the 6×6 covariance of
-/// (δp, δθ) and the 3×3 of δv.
-struct Odometry {
-  std::int64_t t_ns{0};
-  Eigen::Vector3d p_W{Eigen::Vector3d::Zero()};
-  Eigen::Quaterniond q_W_B{Eigen::Quaterniond::Identity()};
-  Eigen::Vector3d v_W{Eigen::Vector3d::Zero()};
-  Eigen::Matrix<double, 6, 6> pose_covariance{Eigen::Matrix<double, 6, 6>::Zero()};
-  Eigen::Matrix3d velocity_covariance{Eigen::Matrix3d::Zero()};
-};
-
 /// What one processed image did (a row of estimator.csv).
 struct FrameReport {
   Odometry odometry;          // after the update
-  std::string camera;
+  CameraId camera{CameraId::kVisible};
   bool suspended{false};      // frozen frame: no update
   std::array<int, kCameras> tracked{};   // landmarks updated by this frame (its camera only)
   std::array<int, kCameras> active{};    // landmarks in the state, per owner camera
@@ -269,10 +258,6 @@ class Ekf {
   long next_landmark_id_{0};
   bool diverged_{false};
 };
-
-/// The index of camera `name` ("visible" 0, "thermal" 1) in the state and
-/// in every per-camera array.
-int CameraOf(const std::string& name);
 
 /// The pixel of a landmark in its camera, u = π(μ), and ∂u/∂δμ = ∂π/∂p·(−[μ]×·N);
 /// false when it does not project into the image.

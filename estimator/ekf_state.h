@@ -25,9 +25,11 @@
 #include <array>
 #include <vector>
 
+#include "models/messages.h"
+
 namespace murk::estimator {
 
-constexpr int kCameras = 2;  // 0 visible, 1 thermal
+constexpr int kCameras = kCameraCount;  // indexed by IndexOf(CameraId)
 constexpr int kP = 0, kV = 3, kTheta = 6, kBa = 9, kBg = 12;
 constexpr int kRobotDim = 15;
 constexpr int kCameraDim = 6;

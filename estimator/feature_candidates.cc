@@ -75,7 +75,7 @@ std::vector<double> ShiTomasiScores(const cv::Mat& image8, const std::vector<cv:
 }
 
 std::vector<CornerCandidate> DetectCorners(const cv::Mat& image, const cv::Mat& mask,
-                                           const CornerParams& params, const std::string& camera) {
+                                           const CornerParams& params, CameraId camera) {
   const DetectionPyramid pyr(DetectionImage(image), params);
   const cv::Size size = pyr.image[0].size();
   const float border = static_cast<float>(std::max(params.border_px, 4));

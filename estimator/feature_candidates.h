@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "models/messages.h"
 #include "models/params.h"
 
 namespace murk::estimator {
@@ -56,7 +57,7 @@ struct CornerParams {
 };
 
 struct CornerCandidate {
-  std::string camera;  // "visible" or "thermal"
+  CameraId camera{CameraId::kVisible};
   cv::Point2f uv;      // pixel (OpenCV convention)
   double score{0.0};   // multilevel Shi–Tomasi λ_min on the detection image
 };
@@ -74,7 +75,7 @@ std::vector<double> ShiTomasiScores(const cv::Mat& image8, const std::vector<cv:
 /// FAST corners of one camera's image inside `mask` (CV_8U, 255 = allowed),
 /// scored, at most per_bucket per bucket, best first.
 std::vector<CornerCandidate> DetectCorners(const cv::Mat& image, const cv::Mat& mask,
-                                           const CornerParams& params, const std::string& camera);
+                                           const CornerParams& params, CameraId camera);
 
 /// The best `max_candidates` of several cameras' candidates, best first.
 std::vector<CornerCandidate> BestAcrossCameras(const std::vector<std::vector<CornerCandidate>>& per_camera,

@@ -35,6 +35,23 @@ struct VehicleState {
   Eigen::Vector3d omega_B{Eigen::Vector3d::Zero()};               // rad/s
 };
 
+/// The estimator's output at a time: the vehicle's state as VehicleState
+/// names it (B in W), with the 6×6 covariance of the pose error (δp, δθ;
+/// δθ the world-frame attitude error, R = Exp(δθ)·R̂) and the 3×3 of δv.
+/// `omega_B` is the bias-corrected body rate.
+struct Odometry {
+  std::int64_t t_ns{0};
+  Eigen::Vector3d p_W_B{Eigen::Vector3d::Zero()};
+  Eigen::Quaterniond q_W_B{Eigen::Quaterniond::Identity()};
+  Eigen::Vector3d v_W{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d omega_B{Eigen::Vector3d::Zero()};
+  Eigen::Matrix<double, 6, 6> pose_covariance{Eigen::Matrix<double, 6, 6>::Zero()};
+  Eigen::Matrix3d velocity_covariance{Eigen::Matrix3d::Zero()};
+
+  /// The kinematic part, for a controller.
+  VehicleState State() const { return {t_ns, p_W_B, q_W_B, v_W, omega_B}; }
+};
+
 /// The DJI Matrice 100 autopilot's command interface (SDK mode 14): roll and
 /// pitch angles (ZYX Euler, rad), yaw rate about W's z (rad/s) and collective
 /// thrust (N).
@@ -46,13 +63,28 @@ struct AttitudeThrustCommand {
   double thrust_N{0.0};
 };
 
+/// The rig's cameras.  The value is the camera's index in every per-camera
+/// array (the filter's state, its reports, the metrics).
+enum class CameraId : std::uint8_t { kVisible = 0, kThermal = 1 };
+constexpr int kCameraCount = 2;
+constexpr std::array<CameraId, kCameraCount> kCameraIds = {CameraId::kVisible, CameraId::kThermal};
+
+inline constexpr int IndexOf(CameraId c) { return static_cast<int>(c); }
+/// "visible" or "thermal": the camera's name in files, keys and logs.
+inline const char* NameOf(CameraId c) { return c == CameraId::kThermal ? "thermal" : "visible"; }
+/// The camera named `name`, which must be "visible" or "thermal" (config
+/// validation checks names before they get here).
+inline CameraId CameraIdOf(const std::string& name) {
+  return name == "thermal" ? CameraId::kThermal : CameraId::kVisible;
+}
+
 /// A camera image.  Visible images are 8-bit (kMono8); thermal images keep
 /// their raw 14-bit counts in 16-bit pixels (kMono16).  `frozen` marks a
 /// frame repeated while the camera is busy (a thermal flat-field correction).
 struct Image {
   enum class Format { kMono8, kMono16 };
   std::int64_t t_ns{0};
-  std::string camera;  // "visible" or "thermal"
+  CameraId camera{CameraId::kVisible};
   Format format{Format::kMono8};
   int width{0};
   int height{0};

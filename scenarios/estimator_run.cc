@@ -75,7 +75,7 @@ void EstimatorRun::OnStep(const StepEvents& ev) {
   for (const auto& f : ev.frames) ekf_.AddImage(f.image);
   cpu_ms_ += ThreadCpuMs() - cpu0;
   for (const auto& f : ev.frames) {
-    const int c = estimator::CameraOf(f.image.camera);
+    const int c = IndexOf(f.image.camera);
     pending_depths_.push_back({c, f.image.t_ns - ToNanoseconds(time_offsets_s_[static_cast<std::size_t>(c)]), f.depth_m});
     if (pending_depths_.size() > kMaxPendingFrames) pending_depths_.pop_front();  // a filter that reports nothing
   }
@@ -92,9 +92,9 @@ void EstimatorRun::OnStep(const StepEvents& ev) {
   for (const auto& e : ekf_.TakeEvents()) std::fprintf(log_, "%.6f %s\n", ToSeconds(e.t_ns), e.text.c_str());
   Consume(ekf_.TakeReports());
   if (ev.imu && ekf_.initialized()) {
-    const estimator::Odometry o = ekf_.Estimate();
-    std::fprintf(tum_, "%.9f %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", ToSeconds(o.t_ns), o.p_W.x(), o.p_W.y(),
-                 o.p_W.z(), o.q_W_B.x(), o.q_W_B.y(), o.q_W_B.z(), o.q_W_B.w());
+    const Odometry o = ekf_.Estimate();
+    std::fprintf(tum_, "%.9f %.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", ToSeconds(o.t_ns), o.p_W_B.x(), o.p_W_B.y(),
+                 o.p_W_B.z(), o.q_W_B.x(), o.q_W_B.y(), o.q_W_B.z(), o.q_W_B.w());
     if (!first_estimate_ns_) first_estimate_ns_ = o.t_ns;
     run_s_ = ToSeconds(o.t_ns - *first_estimate_ns_);
   }
@@ -102,19 +102,19 @@ void EstimatorRun::OnStep(const StepEvents& ev) {
 
 void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
   for (const auto& r : reports) {
-    const estimator::Odometry& o = r.odometry;
+    const Odometry& o = r.odometry;
     std::optional<Eigen::Vector3d> p_true;
     if (const std::optional<Eigen::Isometry3d> T = TruePoseAt(o.t_ns)) p_true = T->translation();
     double err = NAN, nees = NAN;
     const Eigen::Matrix3d Pp = o.pose_covariance.topLeftCorner<3, 3>();
     if (p_true) {
-      err = (o.p_W - *p_true).norm();
-      nees = PositionNees(o.p_W, *p_true, Pp);
+      err = (o.p_W_B - *p_true).norm();
+      nees = PositionNees(o.p_W_B, *p_true, Pp);
       if (std::isfinite(nees)) {
         nees_sum_ += nees;
         ++nees_count_;
       }
-      est_positions_.push_back(o.p_W);
+      est_positions_.push_back(o.p_W_B);
       true_positions_.push_back(*p_true);
     }
     ScoreLandmarks(r);
@@ -123,9 +123,9 @@ void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
     std::fprintf(csv_,
                  "%lld,%s,%d,%d,%d,%d,%d,%d,%d,%d,%.6g,%.4f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,"
                  "%.6g,%.6g,%.6g,%.6g,%.6g\n",
-                 static_cast<long long>(o.t_ns), r.camera.c_str(), r.suspended ? 1 : 0, r.tracked[0], r.tracked[1],
+                 static_cast<long long>(o.t_ns), NameOf(r.camera), r.suspended ? 1 : 0, r.tracked[0], r.tracked[1],
                  r.active[0], r.active[1], r.inserted[0], r.inserted[1], r.rejected, r.d_optimality, r.update_ms,
-                 o.p_W.x(), o.p_W.y(), o.p_W.z(), o.q_W_B.w(), o.q_W_B.x(), o.q_W_B.y(), o.q_W_B.z(), o.v_W.x(),
+                 o.p_W_B.x(), o.p_W_B.y(), o.p_W_B.z(), o.q_W_B.w(), o.q_W_B.x(), o.q_W_B.y(), o.q_W_B.z(), o.v_W.x(),
                  o.v_W.y(), o.v_W.z(), std::sqrt(Pp(0, 0)), std::sqrt(Pp(1, 1)), std::sqrt(Pp(2, 2)), err, nees);
   }
 }
@@ -149,7 +149,7 @@ std::optional<Eigen::Isometry3d> EstimatorRun::TruePoseAt(std::int64_t t_ns) con
 void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
   // The filter reports frames in exposure order: the report's frame is the
   // pending one of its camera at its exposure time, and older ones never come.
-  const int c = estimator::CameraOf(r.camera);
+  const int c = IndexOf(r.camera);
   const std::optional<Eigen::Isometry3d> T_W_B = TruePoseAt(r.odometry.t_ns);
   for (auto f = pending_depths_.begin(); f != pending_depths_.end(); ++f) {
     if (f->camera != c || f->exposure_ns != r.odometry.t_ns) continue;
@@ -158,7 +158,7 @@ void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
       for (const LandmarkTruthRow& row :
            landmark_truth_.Observe(r.odometry.t_ns, c, T_W_C, f->depth_m, ekf_.state(), ekf_.covariance())) {
         std::fprintf(landmarks_, "%lld,%s,%ld,%.6g,%.6g,%.6g,%.3f,%.3f,%.3f,%.3f\n", static_cast<long long>(row.t_ns),
-                     r.camera.c_str(), row.id, row.rho, row.sigma_rho, row.true_rho, row.uv.x(), row.uv.y(),
+                     NameOf(r.camera), row.id, row.rho, row.sigma_rho, row.true_rho, row.uv.x(), row.uv.y(),
                      row.uv_true.x(), row.uv_true.y());
         if (std::isfinite(row.uv_true.x())) pixel_errors_[static_cast<std::size_t>(c)].push_back(row.PixelError());
         if (row.rho > 0.0) inverse_depth_errors_.push_back(std::abs(std::log(row.rho / row.true_rho)));
@@ -173,7 +173,7 @@ void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
 EstimatorMetrics EstimatorRun::Finish() {
   EstimatorMetrics m;
   if (ekf_.initialized()) {
-    m.final_position_error_m = (ekf_.Estimate().p_W - last_truth_.p_W_B).norm();
+    m.final_position_error_m = (ekf_.Estimate().p_W_B - last_truth_.p_W_B).norm();
   }
   m.distance_m = distance_m_;
   m.drift_percent = distance_m_ > 0 ? 100.0 * m.final_position_error_m / distance_m_ : 0.0;

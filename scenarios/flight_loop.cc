@@ -102,8 +102,8 @@ void FlightLoop::ApplyEvents(std::int64_t t_ns) {
     if (!e.lights_off.empty()) world_.SetLights(e.lights_off, false);
     if (!e.lights_on.empty()) world_.SetLights(e.lights_on, true);
     if (e.ffc && cameras_) cameras_->ForceFfc(t_ns);
-    if (!e.camera_off.empty()) cameras_off_.insert(e.camera_off);
-    if (!e.camera_on.empty()) cameras_off_.erase(e.camera_on);
+    if (!e.camera_off.empty()) cameras_off_.insert(CameraIdOf(e.camera_off));
+    if (!e.camera_on.empty()) cameras_off_.erase(CameraIdOf(e.camera_on));
   }
 }
 

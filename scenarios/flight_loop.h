@@ -105,7 +105,7 @@ class FlightLoop {
   bool in_contact_{false};
   std::unique_ptr<sim::CameraSystem> cameras_;
   std::uint64_t applied_{0};  // bit i: events[i] has happened
-  std::set<std::string> cameras_off_;  // cameras in a dropout
+  std::set<CameraId> cameras_off_;  // cameras in a dropout
   Eigen::Vector3d rest_W_;
   std::int64_t imu_every_, attitude_every_, control_every_;
   std::int64_t step_{0};

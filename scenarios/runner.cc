@@ -94,22 +94,22 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
 
   // Sample frames and the side-by-side video (visible | thermal view).
   const OutputParams& out_params = scenario.params.output;
-  std::map<std::string, std::int64_t> next_frame_ns;  // per camera
+  std::map<CameraId, std::int64_t> next_frame_ns;  // per camera
   if (out_params.frames_every_s > 0) fs::create_directories(partial / "frames");
   cv::VideoWriter video;
   cv::Size video_size;
   cv::Mat last_thermal_view;
   auto write_media = [&](const sim::CameraFrame& f) {
     const cv::Mat view = sim::ViewOf(f.image);
-    if (f.image.camera == "thermal") last_thermal_view = view;
+    if (f.image.camera == CameraId::kThermal) last_thermal_view = view;
     std::int64_t& next = next_frame_ns[f.image.camera];
     if (out_params.frames_every_s > 0 && f.image.t_ns >= next) {
       char name[64];
-      std::snprintf(name, sizeof name, "%s_%08.3f.png", f.image.camera.c_str(), ToSeconds(f.image.t_ns));
+      std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(f.image.camera), ToSeconds(f.image.t_ns));
       cv::imwrite((partial / "frames" / name).string(), view);
       next += ToNanoseconds(out_params.frames_every_s);
     }
-    if (out_params.video && f.image.camera == "visible") {
+    if (out_params.video && f.image.camera == CameraId::kVisible) {
       cv::Mat panel;
       const auto& thermal_k = scenario.params.sensors.thermal.intrinsics;
       if (last_thermal_view.empty() && scenario.params.sensors.thermal.enabled)
@@ -154,7 +154,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     ev.AwaitFrames();
     if (estimator) estimator->OnStep(ev);
     for (const auto& frame : ev.frames) {
-      const bool visible = frame.image.camera == "visible";
+      const bool visible = frame.image.camera == CameraId::kVisible;
       (visible ? metrics.visible_frames : metrics.thermal_frames) += 1;
       if (frame.image.frozen) ++metrics.thermal_frozen_frames;
       (visible ? cpu.visible_render_s : cpu.thermal_render_s) += 1e-3 * frame.render_cpu_ms;

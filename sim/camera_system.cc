@@ -165,7 +165,7 @@ std::shared_ptr<const DustCloud> CameraSystem::DustNow() const {
   return std::make_shared<const DustCloud>(*dust_);
 }
 
-PendingFrame CameraSystem::Start(const World& world, const std::string& camera, const CameraMount& mount,
+PendingFrame CameraSystem::Start(const World& world, CameraId camera, const CameraMount& mount,
                                  CameraLane& lane, const std::shared_ptr<const DustCloud>& dust,
                                  RenderFn render, FormFn form) {
   ImagingConditions c = Conditions(world, mount);
@@ -187,7 +187,7 @@ PendingFrame CameraSystem::Start(const World& world, const std::string& camera, 
 
 PendingFrame CameraSystem::StartVisible(const World& world, const std::shared_ptr<const DustCloud>& dust) {
   return Start(
-      world, "visible", rig_.visible.mount, *visible_lane_, dust,
+      world, CameraId::kVisible, rig_.visible.mount, *visible_lane_, dust,
       [this](Renderer& r, RenderScene& scene, const ImagingConditions& c, std::int64_t, cv::Mat* rgb, cv::Mat* depth) {
         RenderView view = visible_->geometry().render_view();
         view.T_W_C = c.T_W_C;
@@ -200,7 +200,7 @@ PendingFrame CameraSystem::StartVisible(const World& world, const std::shared_pt
 
 PendingFrame CameraSystem::StartThermal(const World& world, const std::shared_ptr<const DustCloud>& dust) {
   return Start(
-      world, "thermal", rig_.thermal.mount, *thermal_lane_, dust,
+      world, CameraId::kThermal, rig_.thermal.mount, *thermal_lane_, dust,
       [this](Renderer& r, RenderScene& scene, const ImagingConditions& c, std::int64_t t_ns, cv::Mat* ids,
              cv::Mat* depth) {
         if (thermal_->Frozen(t_ns)) return;  // a frozen frame needs no render

@@ -42,7 +42,7 @@ struct RenderParams {
 
 /// A frame started at a physics tick: formed, or being formed in its lane.
 struct PendingFrame {
-  std::string camera;  // "visible" or "thermal"
+  CameraId camera;
   std::future<CameraFrame> frame;
 };
 
@@ -93,7 +93,7 @@ class CameraSystem {
   using FormFn = std::function<CameraFrame(const cv::Mat& image, const cv::Mat& depth_m,
                                            const ImagingConditions&, std::int64_t t_ns)>;
   /// Queues a frame of the world now in `lane`.
-  PendingFrame Start(const World& world, const std::string& camera, const CameraMount& mount, CameraLane& lane,
+  PendingFrame Start(const World& world, CameraId camera, const CameraMount& mount, CameraLane& lane,
                      const std::shared_ptr<const DustCloud>& dust, RenderFn render, FormFn form);
   PendingFrame StartVisible(const World& world, const std::shared_ptr<const DustCloud>& dust);
   PendingFrame StartThermal(const World& world, const std::shared_ptr<const DustCloud>& dust);

@@ -278,7 +278,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
 
   Image& img = frame.image;
   img.t_ns = t_ns;
-  img.camera = "thermal";
+  img.camera = CameraId::kThermal;
   img.format = Image::Format::kMono16;
   img.bit_depth = 14;
   img.width = W;

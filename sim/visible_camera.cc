@@ -98,7 +98,7 @@ CameraFrame VisibleCamera::Form(const cv::Mat& render_rgb, const cv::Mat& render
 
   Image& img = frame.image;
   img.t_ns = t_ns;
-  img.camera = "visible";
+  img.camera = CameraId::kVisible;
   img.format = Image::Format::kMono8;
   img.bit_depth = 8;
   img.width = J.cols;

@@ -323,14 +323,14 @@ int BenchMask(const std::string& scenario_file, const std::string& json_file) {
   Image frame;
   while (loop.time_ns() < ToNanoseconds(2.0) && !loop.done())
     for (const auto& f : loop.Step().frames)
-      if (f.image.camera == "thermal") frame = f.image;
+      if (f.image.camera == CameraId::kThermal) frame = f.image;
   const cv::Mat image = sim::AsMat(frame);
   const EstimatorParams& ep = scenario.params.estimator;
   benchmark::RegisterBenchmark("mask/entropy_mask_and_corners", [&](benchmark::State& st) {
     estimator::EntropyMaskTracker tracker(ep.entropy_mask.thermal, true);
     for (auto _ : st) {
       const estimator::EntropyMask m = tracker.Update(image);
-      benchmark::DoNotOptimize(estimator::DetectCorners(image, m.PixelMask(image.size()), ep.corners, "thermal"));
+      benchmark::DoNotOptimize(estimator::DetectCorners(image, m.PixelMask(image.size()), ep.corners, CameraId::kThermal));
     }
     MsPerIteration(st, "mask_and_corners_ms");
   })->Unit(benchmark::kMillisecond)->Repetitions(7)->ReportAggregatesOnly(true);

@@ -126,9 +126,9 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
   if (fs::exists(out_dir)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
   const EstimatorParams& ep = scenario.params.estimator;
   const bool enabled = ep.entropy_mask.enabled;
-  std::map<std::string, CameraState> cams;
-  cams.emplace("visible", CameraState(ep.entropy_mask.visible, enabled));
-  cams.emplace("thermal", CameraState(ep.entropy_mask.thermal, enabled));
+  std::map<CameraId, CameraState> cams;
+  cams.emplace(CameraId::kVisible, CameraState(ep.entropy_mask.visible, enabled));
+  cams.emplace(CameraId::kThermal, CameraState(ep.entropy_mask.thermal, enabled));
   FlightLoop loop(scenario);
   loop.cameras()->set_dust_free_twins(true);
   const std::int64_t until = ToNanoseconds(time_s);
@@ -156,7 +156,8 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
   const fs::path partial = out_dir + ".partial";
   fs::create_directories(partial);
   nlohmann::ordered_json j;
-  for (auto& [name, s] : cams) {
+  for (auto& [camera, s] : cams) {
+    const std::string name = NameOf(camera);
     if (s.frames == 0) continue;
     WritePng((partial / ("mask_" + name + ".png")).string(), Draw(s));
     FrameCounts sum;

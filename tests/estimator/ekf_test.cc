@@ -75,7 +75,7 @@ class WallCamera {
     const auto& k = model_.intrinsics();
     Image im;
     im.t_ns = ToNanoseconds(t);
-    im.camera = thermal_ ? "thermal" : "visible";
+    im.camera = thermal_ ? CameraId::kThermal : CameraId::kVisible;
     im.width = k.width;
     im.height = k.height;
     if (thermal_) {
@@ -152,13 +152,13 @@ FlightResult Fly(std::uint64_t seed, double duration_s, bool thermal) {
     ekf.AddImu(ImuAt(t, rng, imu));
     for (const auto& rep : ekf.TakeReports()) {
       const double tr = ToSeconds(rep.odometry.t_ns);
-      const Eigen::Vector3d e = rep.odometry.p_W - TrueAt(tr).p;
+      const Eigen::Vector3d e = rep.odometry.p_W_B - TrueAt(tr).p;
       nees_sum += e.dot(rep.odometry.pose_covariance.topLeftCorner<3, 3>().ldlt().solve(e));
       ++nees_n;
       if (tr > 2.0) r.tracked_min_after_start = std::min(r.tracked_min_after_start, rep.tracked[thermal ? 1 : 0]);
     }
   }
-  r.final_error_m = (ekf.Estimate().p_W - TrueAt(duration_s).p).norm();
+  r.final_error_m = (ekf.Estimate().p_W_B - TrueAt(duration_s).p).norm();
   r.nees_mean = nees_n ? nees_sum / nees_n : 0.0;
   r.diverged = ekf.diverged();
   return r;
@@ -297,8 +297,8 @@ TEST(EkfFaults, VisibleDropoutAndThermalFfcAreSurvived) {
     }
     ekf.AddImu(ImuAt(t, rng, imu));
     for (const auto& rep : ekf.TakeReports()) {
-      if (rep.camera == "thermal" && rep.suspended) ++thermal_suspended;
-      if (rep.camera == "visible" && ToSeconds(rep.odometry.t_ns) > 9.0)
+      if (rep.camera == CameraId::kThermal && rep.suspended) ++thermal_suspended;
+      if (rep.camera == CameraId::kVisible && ToSeconds(rep.odometry.t_ns) > 9.0)
         visible_tracked_after = std::max(visible_tracked_after, rep.tracked[0]);
     }
     for (const auto& e : ekf.TakeEvents()) events.push_back(e.text);
@@ -315,7 +315,7 @@ TEST(EkfFaults, VisibleDropoutAndThermalFfcAreSurvived) {
   EXPECT_GE(thermal_suspended, 10);  // 0.4 s at 30 Hz
   EXPECT_GT(visible_tracked_after, 5) << "the visible camera was not taken back";
   EXPECT_FALSE(ekf.diverged());
-  EXPECT_LT((ekf.Estimate().p_W - TrueAt(12.0).p).norm(), 0.1);
+  EXPECT_LT((ekf.Estimate().p_W_B - TrueAt(12.0).p).norm(), 0.1);
 }
 
 }  // namespace
@@ -347,7 +347,7 @@ std::vector<std::string> EventsOn(const std::function<void(cv::Mat&, cv::RNG&)>&
     while (frame / 20.0 <= t + 1e-12) {
       Image im;
       im.t_ns = ToNanoseconds(frame++ / 20.0);
-      im.camera = "visible";
+      im.camera = CameraId::kVisible;
       im.width = k.width;
       im.height = k.height;
       im.data.resize(static_cast<std::size_t>(k.width * k.height));

@@ -26,12 +26,12 @@ TEST(Corners, OnlyInsideTheMaskTaggedAndBucketed) {
   p.per_bucket = 2;
   cv::Mat mask = cv::Mat::zeros(240, 320, CV_8U);
   mask(cv::Rect(0, 0, 160, 240)).setTo(255);  // left half only
-  const auto corners = DetectCorners(Squares(CV_8U, 1.0), mask, p, "visible");
+  const auto corners = DetectCorners(Squares(CV_8U, 1.0), mask, p, CameraId::kVisible);
   ASSERT_GT(corners.size(), 10u);
   std::vector<int> per_bucket(p.bucket_cols * p.bucket_rows, 0);
   for (const auto& c : corners) {
     EXPECT_LT(c.uv.x, 160.0f);
-    EXPECT_EQ(c.camera, "visible");
+    EXPECT_EQ(c.camera, CameraId::kVisible);
     EXPECT_GE(c.score, p.min_score);
     ++per_bucket[static_cast<int>(c.uv.y * p.bucket_rows / 240) * p.bucket_cols +
                  static_cast<int>(c.uv.x * p.bucket_cols / 320)];
@@ -42,8 +42,8 @@ TEST(Corners, OnlyInsideTheMaskTaggedAndBucketed) {
 
 TEST(Corners, FourteenBitImagesGiveTheSameCornersAsEightBit) {
   const CornerParams p;
-  const auto vis = DetectCorners(Squares(CV_8U, 1.0), cv::Mat(), p, "visible");
-  const auto thr = DetectCorners(Squares(CV_16U, 40.0), cv::Mat(), p, "thermal");
+  const auto vis = DetectCorners(Squares(CV_8U, 1.0), cv::Mat(), p, CameraId::kVisible);
+  const auto thr = DetectCorners(Squares(CV_16U, 40.0), cv::Mat(), p, CameraId::kThermal);
   ASSERT_GT(thr.size(), 10u);
   ASSERT_EQ(thr.size(), vis.size());
   for (const auto& t : thr) {
@@ -61,7 +61,7 @@ TEST(Corners, AFaintThermalTextureBesideAHotObjectGivesCorners) {
   cv::Mat counts;
   Squares(CV_8U, 1.0).convertTo(counts, CV_16U, 20.0 / 200.0, 8000.0);
   counts(cv::Rect(200, 60, 100, 120)).setTo(9000);
-  const auto corners = DetectCorners(counts, cv::Mat(), CornerParams{}, "thermal");
+  const auto corners = DetectCorners(counts, cv::Mat(), CornerParams{}, CameraId::kThermal);
   int in_room = 0;
   for (const auto& c : corners) in_room += c.uv.x < 180.0f;
   EXPECT_GE(in_room, 10) << corners.size() << " corners";
@@ -70,13 +70,13 @@ TEST(Corners, AFaintThermalTextureBesideAHotObjectGivesCorners) {
 TEST(Corners, BestAcrossCamerasKeepsTheHighestScoresOfBoth) {
   CornerParams p;
   p.max_candidates = 3;
-  const std::vector<CornerCandidate> vis = {{"visible", {1, 1}, 50}, {"visible", {2, 2}, 10}};
-  const std::vector<CornerCandidate> thr = {{"thermal", {3, 3}, 40}, {"thermal", {4, 4}, 30}};
+  const std::vector<CornerCandidate> vis = {{CameraId::kVisible, {1, 1}, 50}, {CameraId::kVisible, {2, 2}, 10}};
+  const std::vector<CornerCandidate> thr = {{CameraId::kThermal, {3, 3}, 40}, {CameraId::kThermal, {4, 4}, 30}};
   const auto best = BestAcrossCameras({vis, thr}, p);
   ASSERT_EQ(best.size(), 3u);
-  EXPECT_EQ(best[0].camera, "visible");
-  EXPECT_EQ(best[1].camera, "thermal");
-  EXPECT_EQ(best[2].camera, "thermal");
+  EXPECT_EQ(best[0].camera, CameraId::kVisible);
+  EXPECT_EQ(best[1].camera, CameraId::kThermal);
+  EXPECT_EQ(best[2].camera, CameraId::kThermal);
   EXPECT_EQ(best[2].score, 30);
 }
 
@@ -122,7 +122,7 @@ TEST(Corners, ACornerSeenOnTwoLevelsIsOneCandidate) {
   cv::Mat img(120, 120, CV_8U, cv::Scalar(30));
   img(cv::Rect(60, 60, 60, 60)).setTo(220);
   cv::GaussianBlur(img, img, cv::Size(0, 0), 1.0);
-  const auto corners = DetectCorners(img, cv::Mat(), p, "visible");
+  const auto corners = DetectCorners(img, cv::Mat(), p, CameraId::kVisible);
   ASSERT_EQ(corners.size(), 1u);
   const float one_pixel_of_the_last_level = static_cast<float>(1 << p.last_level);
   EXPECT_NEAR(corners[0].uv.x, 60.0f, one_pixel_of_the_last_level);
