@@ -36,6 +36,8 @@ murk_test(scenarios/shop_plan_test.cc LIBS murk_scenarios)
 # The murk program end to end: exit codes, one-line errors, run folders.
 add_test(NAME tools.cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/cli_test.sh"
          $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}")
+# tools/report.py on a synthetic run folder (Debian's /usr/bin/python3).
+add_test(NAME tools.report COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/report_test.sh" "${CMAKE_SOURCE_DIR}")
 murk_test(sim/renderer_test.cc LIBS murk_sim mujoco::mujoco opencv_imgcodecs)
 murk_test(sim/render_geometry_test.cc LIBS murk_sim opencv_imgproc)
 murk_test(sim/visible_camera_test.cc LIBS murk_sim)
