@@ -80,7 +80,7 @@ double DOptimality(const Eigen::MatrixXd& covariance) {
   return std::exp(log_det / static_cast<double>(covariance.rows()));
 }
 
-Ekf::Ekf(const EkfParams& params, const CameraRig& rig, const ImuNoiseParams& imu, const EntropyMaskConfig& mask,
+Ekf::Ekf(const EkfParams& params, const RigCalibration& rig, const ImuNoiseParams& imu, const EntropyMaskConfig& mask,
          const CornerParams& corners, const Eigen::Vector3d& start_p_W, double start_yaw_rad)
     : params_(params), imu_(imu), corners_(corners), start_p_W_(start_p_W), start_yaw_(start_yaw_rad) {
   noise_.imu = imu;
@@ -468,6 +468,7 @@ void Ekf::ProcessImage(const Image& image) {
   CameraRuntime& cam = cams_[static_cast<std::size_t>(c)];
   FrameReport report;
   report.camera = image.camera;
+  report.stamp_ns = image.t_ns;
   const bool frozen = image.frozen || (cam.last_data.size() == image.data.size() && !image.data.empty() &&
                                        std::memcmp(cam.last_data.data(), image.data.data(), image.data.size()) == 0);
   cam.last_data = image.data;
@@ -506,6 +507,16 @@ void Ekf::ProcessImage(const Image& image) {
   report.d_optimality = DOptimality(report.odometry.pose_covariance);
   report.update_ms = ThreadCpuMs() - cpu0;
   reports_.push_back(std::move(report));
+}
+
+void Ekf::ReinitializeInAir(std::int64_t t_ns) {
+  for (int i = 0; i < params_.max_landmarks; ++i) RemoveLandmark(i);
+  ResetCovariance();
+  P_.block<3, 3>(kP, kP).diagonal().setConstant(0.3 * 0.3);
+  P_.block<3, 3>(kV, kV).diagonal().setConstant(0.3 * 0.3);
+  last_established_ns_ = t_ns;
+  inserted_since_established_ = 0;
+  Log(t_ns, "in-air re-initialisation: pose kept, landmarks dropped");
 }
 
 std::vector<FrameReport> Ekf::TakeReports() {

@@ -31,7 +31,7 @@
 #include "estimator/feature_candidates.h"
 #include "estimator/patch.h"
 #include "estimator/propagation.h"
-#include "models/camera_rig.h"
+#include "models/camera_calibration.h"
 #include "models/messages.h"
 #include "models/params.h"
 
@@ -149,6 +149,7 @@ struct EkfParams {
 struct FrameReport {
   Odometry odometry;          // after the update
   CameraId camera{CameraId::kVisible};
+  std::int64_t stamp_ns{0};   // the image's stamp
   bool suspended{false};      // frozen frame: no update
   std::array<int, kCameras> tracked{};   // landmarks updated by this frame (its camera only)
   std::array<int, kCameras> active{};    // landmarks in the state, per owner camera
@@ -169,7 +170,7 @@ class Ekf {
   /// `rig` gives the cameras' intrinsics, extrinsics and time offsets,
   /// `imu` the process noise.  `start_p_W`, `start_yaw` define the world
   /// frame (the take-off pose).
-  Ekf(const EkfParams& params, const CameraRig& rig, const ImuNoiseParams& imu,
+  Ekf(const EkfParams& params, const RigCalibration& rig, const ImuNoiseParams& imu,
       const EntropyMaskConfig& mask, const CornerParams& corners, const Eigen::Vector3d& start_p_W,
       double start_yaw_rad);
 
@@ -177,6 +178,10 @@ class Ekf {
   void AddImu(const ImuSample& sample);
   /// Queues an image (processed once the IMU covers its exposure time).
   void AddImage(const Image& image);
+  /// In-air re-initialisation (the safety monitor's): the pose and velocity
+  /// are kept with a wide covariance, every landmark is dropped (the next
+  /// frames insert new ones).
+  void ReinitializeInAir(std::int64_t t_ns);
 
   bool initialized() const { return initialized_; }
   /// The current estimate (valid once initialized).

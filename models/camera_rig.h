@@ -1,6 +1,6 @@
-// The sensor rig: the visible and the thermal camera, each with intrinsics,
-// mounting on the body, rate, time offset, and the parameters of its image
-// formation.  Read from models/rigs/<rig>.yaml; a scenario may override any
+// The sensor rig: the visible and the thermal camera, each its calibration
+// (models/camera_calibration.h: intrinsics, mount, rate, time offset) and
+// the parameters of its image formation, which only the simulator reads.  Read from models/rigs/<rig>.yaml; a scenario may override any
 // key under sensors.visible / sensors.thermal.  Defaults are the paper's
 // PointGrey Chameleon 3 and FLIR Tau 2; sources in docs/sensors.md.
 #pragma once
@@ -8,38 +8,10 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "models/camera_model.h"
+#include "models/camera_calibration.h"
 #include "models/params.h"
 
 namespace murk {
-
-/// Where a camera sits on the body: p_B_C and R_B_C = R_z(yaw)·R_y(pitch)·R_x(roll)·R_B_C0,
-/// where R_B_C0 looks along B's x axis (C's z = B's x, C's x = −B's y, C's y = −B's z).
-/// Positive pitch tips the camera down.
-struct CameraMount {
-  Eigen::Vector3d position_m{0.12, 0.0, -0.05};
-  Eigen::Vector3d rotation_rpy_rad{0.0, 0.0, 0.0};
-  double time_offset_s{0.0};  // stamp − true exposure time (estimated online later)
-
-  template <class V>
-  void Visit(V& v) {
-    v("position_m", position_m);
-    v("rotation_rpy_rad", rotation_rpy_rad, InRange(-M_PI, M_PI));
-    v("time_offset_s", time_offset_s, InRange(-0.5, 0.5));
-  }
-
-  Eigen::Isometry3d T_B_C() const;
-};
-
-/// The keys every camera has: enabled, rate_hz, intrinsics, mount.
-template <class V>
-void VisitCameraBasics(V& v, bool& enabled, double& rate_hz, CameraIntrinsics& intrinsics,
-                       CameraMount& mount) {
-  v("enabled", enabled);
-  v("rate_hz", rate_hz, InRange(0.1, 1000.0));
-  v("intrinsics", intrinsics);
-  v("mount", mount);
-}
 
 /// The lens, for defocus (thin lens).  A point at depth z is spread over a
 /// blur disc of diameter, in pixels,
@@ -65,11 +37,10 @@ struct LensParams {
   }
 };
 
-struct VisibleCameraParams {
-  bool enabled{true};
-  double rate_hz{20.0};
-  CameraIntrinsics intrinsics{644, 482, 455.0, 455.0, 321.5, 240.5, -0.08, 0.02, 0.0, 0.0};
-  CameraMount mount{{0.14, 0.03, -0.06}, {0.0, 0.0, 0.0}, 0.0};
+struct VisibleCameraParams : CameraCalibration {
+  VisibleCameraParams()
+      : CameraCalibration{true, 20.0, {644, 482, 455.0, 455.0, 321.5, 240.5, -0.08, 0.02, 0.0, 0.0},
+                          {{0.14, 0.03, -0.06}, {0.0, 0.0, 0.0}, 0.0}} {}
   double full_well_e{10000.0};   // electrons at full scale with unity exposure
   double read_noise_e{12.0};
   double exposure_max{8.0};      // longest exposure relative to the nominal one
@@ -81,7 +52,7 @@ struct VisibleCameraParams {
 
   template <class V>
   void Visit(V& v) {
-    VisitCameraBasics(v, enabled, rate_hz, intrinsics, mount);
+    CameraCalibration::Visit(v);
     v("lens", lens);
     v("full_well_e", full_well_e, Positive());
     v("read_noise_e", read_noise_e, NonNegative());
@@ -93,11 +64,10 @@ struct VisibleCameraParams {
   }
 };
 
-struct ThermalCameraParams {
-  bool enabled{true};
-  double rate_hz{30.0};
-  CameraIntrinsics intrinsics{640, 512, 765.0, 765.0, 319.5, 255.5, -0.05, 0.0, 0.0, 0.0};
-  CameraMount mount{{0.14, -0.03, -0.06}, {0.0, 0.0, 0.0}, 0.0};
+struct ThermalCameraParams : CameraCalibration {
+  ThermalCameraParams()
+      : CameraCalibration{true, 30.0, {640, 512, 765.0, 765.0, 319.5, 255.5, -0.05, 0.0, 0.0, 0.0},
+                          {{0.14, -0.03, -0.06}, {0.0, 0.0, 0.0}, 0.0}} {}
   double netd_K{0.05};                 // temporal noise, noise-equivalent ΔT
   double counts_per_K{30.0};           // responsivity at reference_temperature_c
   double reference_temperature_c{20.0};
@@ -112,7 +82,7 @@ struct ThermalCameraParams {
 
   template <class V>
   void Visit(V& v) {
-    VisitCameraBasics(v, enabled, rate_hz, intrinsics, mount);
+    CameraCalibration::Visit(v);
     v("netd_K", netd_K, NonNegative());
     v("counts_per_K", counts_per_K, Positive());
     v("reference_temperature_c", reference_temperature_c, InRange(-50.0, 150.0));
@@ -136,6 +106,9 @@ struct CameraRig {
     v("visible", visible);
     v("thermal", thermal);
   }
+
+  /// The rig's calibration, for what reads images without forming them.
+  operator RigCalibration() const { return {visible, thermal}; }
 };
 
 }  // namespace murk

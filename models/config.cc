@@ -102,6 +102,7 @@ std::string Locate(const ConfigDocument& doc, const std::string& dotted_key) {
       }
     node = next;
   }
+  if (line == 0) return doc.file + ": " + dotted_key;  // not in the file: its default
   return doc.file + ":" + std::to_string(line) + ": " + dotted_key;
 }
 

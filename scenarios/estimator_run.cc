@@ -42,7 +42,7 @@ nlohmann::ordered_json EstimatorMetrics::ToJson() const {
 }
 
 EstimatorRun::EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder)
-    : ekf_(scenario.params.estimator.ekf, scenario.rig(), scenario.params.sensors.imu,
+    : ekf_(scenario.params.estimator.ekf, scenario.BelievedRig(), scenario.BelievedImu(),
            scenario.params.estimator.entropy_mask, scenario.params.estimator.corners, start.p_W_B, controller::YawOf(start.q_W_B)),
       T_B_C_{scenario.params.sensors.visible.mount.T_B_C(), scenario.params.sensors.thermal.mount.T_B_C()},
       time_offsets_s_{scenario.params.sensors.visible.mount.time_offset_s,
@@ -70,13 +70,20 @@ EstimatorRun::~EstimatorRun() {
 }
 
 void EstimatorRun::OnStep(const StepEvents& ev) {
+  for (const controller::SafetyEvent& e : ev.safety)
+    std::fprintf(log_, "%.6f safety monitor: %s -> %s: %s; %s\n", ToSeconds(e.t_ns), controller::ToString(e.from),
+                 controller::ToString(e.to), e.cause.c_str(), e.action.c_str());
   const double cpu0 = ThreadCpuMs();
-  if (ev.imu) ekf_.AddImu(*ev.imu);
+  if (ev.reinitialize_filter && ekf_.initialized()) ekf_.ReinitializeInAir(ev.imu ? ev.imu->t_ns : last_imu_ns_);
+  if (ev.imu) {
+    ekf_.AddImu(*ev.imu);
+    last_imu_ns_ = ev.imu->t_ns;
+  }
   for (const auto& f : ev.frames) ekf_.AddImage(f.image);
   cpu_ms_ += ThreadCpuMs() - cpu0;
   for (const auto& f : ev.frames) {
     const int c = IndexOf(f.image.camera);
-    pending_depths_.push_back({c, f.image.t_ns - ToNanoseconds(time_offsets_s_[static_cast<std::size_t>(c)]), f.depth_m});
+    pending_depths_.push_back({c, f.image.t_ns, f.exposure_ns, f.depth_m});
     if (pending_depths_.size() > kMaxPendingFrames) pending_depths_.pop_front();  // a filter that reports nothing
   }
   if (ev.groundtruth) {
@@ -118,6 +125,10 @@ void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
       true_positions_.push_back(*p_true);
     }
     ScoreLandmarks(r);
+    if (std::isfinite(err)) latest_error_m_.store(err, std::memory_order_relaxed);
+    const auto c = static_cast<std::size_t>(IndexOf(r.camera));
+    last_tracked_[c] = r.tracked[c];
+    last_report_ns_[c] = o.t_ns;
     frame_ms_.push_back(r.update_ms);
     dopt_last_ = r.d_optimality;
     std::fprintf(csv_,
@@ -147,12 +158,12 @@ std::optional<Eigen::Isometry3d> EstimatorRun::TruePoseAt(std::int64_t t_ns) con
 }
 
 void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
-  // The filter reports frames in exposure order: the report's frame is the
-  // pending one of its camera at its exposure time, and older ones never come.
+  // The report's frame is the pending one of its camera with its stamp;
+  // the truth is taken at the frame's true exposure.
   const int c = IndexOf(r.camera);
-  const std::optional<Eigen::Isometry3d> T_W_B = TruePoseAt(r.odometry.t_ns);
   for (auto f = pending_depths_.begin(); f != pending_depths_.end(); ++f) {
-    if (f->camera != c || f->exposure_ns != r.odometry.t_ns) continue;
+    if (f->camera != c || f->stamp_ns != r.stamp_ns) continue;
+    const std::optional<Eigen::Isometry3d> T_W_B = TruePoseAt(f->exposure_ns);
     if (T_W_B && !f->depth_m.empty()) {
       const Eigen::Isometry3d T_W_C = *T_W_B * T_B_C_[static_cast<std::size_t>(c)];
       for (const LandmarkTruthRow& row :
@@ -167,7 +178,20 @@ void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
     pending_depths_.erase(f);
     break;
   }
-  while (!pending_depths_.empty() && pending_depths_.front().exposure_ns < r.odometry.t_ns) pending_depths_.pop_front();
+}
+
+EstimateSnapshot EstimatorRun::Snapshot() const {
+  EstimateSnapshot s;
+  s.initialized = ekf_.initialized();
+  if (!s.initialized) return s;
+  s.odometry = ekf_.Estimate();
+  // A camera whose frames stopped coming (a dropout) tracks nothing.
+  constexpr std::int64_t kSilent_ns = 250'000'000;
+  for (std::size_t c = 0; c < last_tracked_.size(); ++c)
+    if (s.odometry.t_ns - last_report_ns_[c] < kSilent_ns) s.tracked_landmarks += last_tracked_[c];
+  s.position_sigma_m = std::sqrt(s.odometry.pose_covariance.topLeftCorner<3, 3>().diagonal().maxCoeff());
+  s.resets = ekf_.resets();
+  return s;
 }
 
 EstimatorMetrics EstimatorRun::Finish() {

@@ -9,6 +9,8 @@
 #pragma once
 
 #include <array>
+#include <atomic>
+#include <cmath>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -18,6 +20,7 @@
 #include <vector>
 
 #include "estimator/ekf.h"
+#include "scenarios/estimate_feed.h"
 #include "scenarios/flight_loop.h"
 #include "scenarios/landmark_truth.h"
 #include "scenarios/scenario.h"
@@ -54,8 +57,14 @@ class EstimatorRun {
   EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder);
   ~EstimatorRun();
 
-  /// One physics step's IMU sample (with its ground truth) and frames.
+  /// One physics step's IMU sample (with its ground truth) and frames,
+  /// after the safety monitor's request to re-initialise, if any.
   void OnStep(const StepEvents& events);
+  /// The filter now, for the controller and the safety monitor.
+  EstimateSnapshot Snapshot() const;
+  /// The position error of the latest processed frame against the truth, m
+  /// (NaN before the first); safe to read from another thread.
+  double latest_error_m() const { return latest_error_m_.load(std::memory_order_relaxed); }
   EstimatorMetrics Finish();
 
  private:
@@ -84,12 +93,17 @@ class EstimatorRun {
   // (it queues them), by camera and exposure time.
   struct PendingDepth {
     int camera;
-    std::int64_t exposure_ns;
+    std::int64_t stamp_ns;     // the image's
+    std::int64_t exposure_ns;  // the truth's
     cv::Mat depth_m;
   };
   std::deque<PendingDepth> pending_depths_;
   std::array<Eigen::Isometry3d, estimator::kCameras> T_B_C_;
-  std::array<double, estimator::kCameras> time_offsets_s_;
+  std::array<double, estimator::kCameras> time_offsets_s_;  // the true ones
+  std::array<int, estimator::kCameras> last_tracked_{};      // by each camera's latest frame
+  std::array<std::int64_t, estimator::kCameras> last_report_ns_{};  // … at this filter time
+  std::atomic<double> latest_error_m_{std::nan("")};
+  std::int64_t last_imu_ns_{0};
   LandmarkTruth landmark_truth_;
   std::FILE* landmarks_{nullptr};
   std::array<std::vector<double>, estimator::kCameras> pixel_errors_;

@@ -25,6 +25,13 @@ std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t stream) {
 // Touch-down: back at the rest height, nearly still.
 constexpr double kLandedHeight_m = 0.03;
 constexpr double kLandedSpeed_m_s = 0.1;
+// The monitor's landing is over (the autopilot's landing detector) when the
+// vehicle has been nearly still for this long with the thrust command below
+// this share of its weight: it rests on whatever is under it.
+constexpr double kTouchdownHold_s = 0.5;
+constexpr double kTouchdownThrustShare = 0.85;
+// A mission whose clock stands still this long after its end is over anyway.
+constexpr double kMaxPause_s = 120.0;
 
 }  // namespace
 
@@ -55,7 +62,7 @@ void StepEvents::AwaitFrames() {
   forming.clear();
 }
 
-FlightLoop::FlightLoop(const Scenario& scenario, int threads)
+FlightLoop::FlightLoop(const Scenario& scenario, int threads, EstimateFeed* feed)
     : scenario_(scenario),
       world_(scenario.params.world, scenario.vehicle),
       imu_(scenario.params.sensors.imu, DeriveSeed(scenario.params.seed, 0)),
@@ -63,9 +70,14 @@ FlightLoop::FlightLoop(const Scenario& scenario, int threads)
       pid_(scenario.params.control.pid, scenario.vehicle),
       mpc_(scenario.params.control.mpc, scenario.vehicle),
       use_mpc_(scenario.params.control.controller == "mpc"),
+      feed_(scenario.params.control.state_source == "estimate" ? feed : nullptr),
+      latency_steps_(std::llround(scenario.params.estimator.latency_s * scenario.params.world.physics_rate_hz)),
+      monitor_(scenario.params.control.safety),
       obstacles_(world_),
       rest_W_(world_.State().p_W_B) {
   const auto& p = scenario.params;
+  if (p.control.state_source == "estimate" && !feed)
+    throw std::logic_error("FlightLoop: control.state_source estimate needs the filter's feed");
   if (p.mission.type == "goal") {
     PlannedMission planned = PlanGoalMission(scenario, world_, rest_W_);
     trajectory_ = std::move(planned.reference);
@@ -107,38 +119,91 @@ void FlightLoop::ApplyEvents(std::int64_t t_ns) {
   }
 }
 
+bool FlightLoop::done() const {
+  const std::int64_t t = world_.time_ns();
+  if (emergency_landed_ && !armed_) return true;
+  if (scenario_.params.duration_s > 0) return t >= end_ns_;  // a run of a given length
+  return t >= end_ns_ + paused_ns_ || t >= end_ns_ + ToNanoseconds(kMaxPause_s);
+}
+
 StepEvents FlightLoop::Step(bool await_frames) {
+  using controller::SafetyMode;
   StepEvents events;
+  events.step = step_;
   const std::int64_t t_ns = world_.time_ns();
   ApplyEvents(t_ns);
   if (cameras_) {
     // A camera in a dropout forms its frame (its state goes on) but delivers nothing.
-    for (sim::PendingFrame& f : cameras_->Step(world_))
-      if (cameras_off_.count(f.camera) == 0) events.forming.push_back(std::move(f));
+    for (sim::PendingFrame& f : cameras_->Step(world_)) {
+      if (cameras_off_.count(f.camera) != 0) continue;
+      auto later = std::upper_bound(in_flight_.begin(), in_flight_.end(), f.stamp_ns,
+                                    [](std::int64_t t, const sim::PendingFrame& g) { return t < g.stamp_ns; });
+      in_flight_.insert(later, std::move(f));
+    }
+    while (!in_flight_.empty() && in_flight_.front().stamp_ns <= t_ns) {
+      events.forming.push_back(std::move(in_flight_.front()));
+      in_flight_.pop_front();
+    }
   }
-  const double t_s = ToSeconds(t_ns);
-  const VehicleState state = world_.State();
+  const VehicleState truth = world_.State();
 
   if (step_ % control_every_ == 0) {
+    const auto& p = scenario_.params;
+    const double dt = 1.0 / p.control.rate_hz;
     ControlTick tick;
-    tick.reference = trajectory_->Sample(t_s);
-    tick.state = state;
+    tick.truth = truth;
+    tick.state = truth;
+    bool have_state = true;
+    if (feed_) {
+      const EstimateSnapshot seen = feed_->At(step_ - latency_steps_);
+      have_state = seen.initialized;
+      tick.state = seen.odometry.State();
+      const SafetyMode before = monitor_.mode();
+      const controller::SafetyMonitor::Decision d =
+          monitor_.Update({t_ns, seen.initialized, seen.tracked_landmarks, seen.position_sigma_m, seen.resets});
+      events.reinitialize_filter = d.request_reinit;
+      events.safety = monitor_.TakeEvents();
+      if (before == SafetyMode::kNominal && d.mode != SafetyMode::kNominal) hold_z_m_ = tick.state.p_W_B.z();
+      if (before != SafetyMode::kLanding && d.mode == SafetyMode::kLanding) landing_start_ns_ = t_ns;
+    }
+    tick.mode = monitor_.mode();
+    // The mission's clock stands still while there is no estimate to fly on
+    // (the filter initialises on the ground) and while the monitor holds.
+    if (armed_ && (!have_state || tick.mode != SafetyMode::kNominal)) paused_ns_ += ToNanoseconds(dt);
+    const double mission_s = ToSeconds(t_ns - paused_ns_);
+    tick.reference = trajectory_->Sample(mission_s);
     if (!obstacles_.empty())
-      tick.clearance_m = obstacles_.Distance(state.p_W_B) - scenario_.params.planning.grid.vehicle_radius_m;
-    if (armed_ && scenario_.params.mission.land && t_s >= trajectory_->duration_s() &&
-        state.p_W_B.z() - rest_W_.z() < kLandedHeight_m && state.v_W.norm() < kLandedSpeed_m_s) {
+      tick.clearance_m = obstacles_.Distance(truth.p_W_B) - p.planning.grid.vehicle_radius_m;
+    if (armed_ && p.mission.land && mission_s >= trajectory_->duration_s() &&
+        truth.p_W_B.z() - rest_W_.z() < kLandedHeight_m && truth.v_W.norm() < kLandedSpeed_m_s) {
       armed_ = false;
       landed_ = true;
     }
-    const double dt = 1.0 / scenario_.params.control.rate_hz;
+    if (armed_ && tick.mode == SafetyMode::kLanding) {
+      const bool resting = truth.v_W.norm() < kLandedSpeed_m_s &&
+                           command_.thrust_N < kTouchdownThrustShare * scenario_.vehicle.mass_kg * kGravity_m_s2;
+      if (!resting) touchdown_ns_ = -1;
+      else if (touchdown_ns_ < 0) touchdown_ns_ = t_ns;
+      if (resting && ToSeconds(t_ns - touchdown_ns_) >= kTouchdownHold_s) {
+        armed_ = false;
+        emergency_landed_ = true;
+      }
+    }
     if (armed_) {
       const double cpu_start_ms = ThreadCpuMs();
-      if (use_mpc_) {
+      if (!have_state) {
+        command_ = AttitudeThrustCommand{};  // idle on the ground until the filter is up
+      } else if (tick.mode == SafetyMode::kReinitializing) {
+        command_ = controller::HoldCommand(tick.state, hold_z_m_, p.control.safety, scenario_.vehicle);
+      } else if (tick.mode == SafetyMode::kLanding) {
+        command_ = controller::LandCommand(tick.state, hold_z_m_, ToSeconds(t_ns - landing_start_ns_),
+                                           p.control.safety, scenario_.vehicle);
+      } else if (use_mpc_) {
         controller::MpcDiagnostics diagnostics;
-        command_ = mpc_.Update(*trajectory_, t_s, state, dt, &diagnostics);
+        command_ = mpc_.Update(*trajectory_, mission_s, tick.state, dt, &diagnostics);
         tick.mpc_fallback = diagnostics.used_fallback;
       } else {
-        command_ = pid_.Update(tick.reference, state, dt);
+        command_ = pid_.Update(tick.reference, tick.state, dt);
       }
       tick.controller_cpu_ms = ThreadCpuMs() - cpu_start_ms;
     } else {
@@ -150,7 +215,7 @@ StepEvents FlightLoop::Step(bool await_frames) {
     events.control = tick;
   }
   if (step_ % attitude_every_ == 0) {
-    rotor_command_N_ = armed_ ? attitude_.Update(command_, state,
+    rotor_command_N_ = armed_ ? attitude_.Update(command_, truth,
                                                  1.0 / scenario_.params.control.attitude.rate_hz)
                               : RotorThrusts{};
   }

@@ -2,12 +2,27 @@
 // physics step advances the world; the IMU, the attitude loop and the
 // position controller run on the physics clock at their own rates, and the
 // mission arms the vehicle at the start and disarms it after touch-down.
+//
+// The position controller flies on control.state_source: the ground truth,
+// or the filter's estimate (closed loop).  In closed loop the estimate comes
+// through an EstimateFeed (scenarios/estimate_feed.h), estimator.latency_s
+// old, and the safety monitor (controller/safety_monitor.h) watches the
+// filter's health: while it re-initialises the filter the vehicle holds
+// attitude and altitude on the estimate, and if that fails it lands.  The
+// mission's clock stands still while the filter is not initialised (the
+// vehicle idles on the ground) and while the monitor holds, so the mission
+// resumes where it stopped.  The attitude loop is the autopilot's and reads
+// the true attitude and rate (its own AHRS).
+//
+// A camera frame is delivered at its stamp (exposure + the camera's true
+// time offset), not at its exposure.
 // With more than one thread the cameras form their frames on threads of
 // their own (sim/camera_system.h) while the physics goes on; the flight and
 // its frames are the same whatever the thread count.
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <set>
@@ -17,8 +32,10 @@
 #include "controller/attitude_controller.h"
 #include "controller/linear_mpc.h"
 #include "controller/position_pid.h"
+#include "controller/safety_monitor.h"
 #include "controller/trajectory.h"
 #include "models/messages.h"
+#include "scenarios/estimate_feed.h"
 #include "scenarios/mission_planning.h"
 #include "scenarios/scenario.h"
 #include "sim/camera_system.h"
@@ -36,10 +53,13 @@ struct GroundTruthRow {
   Eigen::Vector3d accel_bias_m_s2{Eigen::Vector3d::Zero()};
 };
 
-/// A control tick: the reference, the state the controller saw and its command.
+/// A control tick: the reference, the state the controller saw, the truth
+/// and the command.
 struct ControlTick {
   controller::TrajectoryPoint reference;
-  VehicleState state;
+  VehicleState state;  // what the controller flew on: the truth or the estimate
+  VehicleState truth;
+  controller::SafetyMode mode{controller::SafetyMode::kNominal};
   AttitudeThrustCommand command;
   bool armed{true};
   double controller_cpu_ms{0.0};  // CPU time of the position controller's update
@@ -51,11 +71,14 @@ struct ControlTick {
 
 /// What happened during one physics step.
 struct StepEvents {
+  std::int64_t step{0};  // its index, 0, 1, …
   std::optional<ImuSample> imu;
   std::optional<GroundTruthRow> groundtruth;  // with every IMU sample
   std::optional<ControlTick> control;
   std::vector<sim::CameraFrame> frames;       // camera frames due at this step, once awaited
   std::vector<sim::PendingFrame> forming;     // those still forming (Step(false))
+  bool reinitialize_filter{false};            // the safety monitor asks for it, at this step
+  std::vector<controller::SafetyEvent> safety;  // the monitor's transitions at this step
 
   /// Waits for the frames still forming and moves them to `frames`, in order.
   void AwaitFrames();
@@ -66,19 +89,25 @@ class FlightLoop {
   /// Builds the world and the mission's reference (a goal mission is planned
   /// here: no path → ConfigError naming start, goal and reason).  `threads`:
   /// 1 runs everything on the caller's thread, more forms each camera's
-  /// frames on a thread of its own.
-  explicit FlightLoop(const Scenario& scenario, int threads = 1);
+  /// frames on a thread of its own.  `feed`: the filter's output, required
+  /// when control.state_source is estimate (a std::logic_error otherwise).
+  explicit FlightLoop(const Scenario& scenario, int threads = 1, EstimateFeed* feed = nullptr);
 
   /// One physics step.  `await_frames` false leaves the step's frames
   /// forming (StepEvents::forming), for a consumer that awaits them later.
   StepEvents Step(bool await_frames = true);
 
   std::int64_t time_ns() const { return world_.time_ns(); }
-  std::int64_t end_ns() const { return end_ns_; }
-  bool done() const { return world_.time_ns() >= end_ns_; }
+  /// The run's end: duration_s, or the mission's end later by the time its
+  /// clock stood still.
+  std::int64_t end_ns() const { return scenario_.params.duration_s > 0 ? end_ns_ : end_ns_ + paused_ns_; }
+  /// The run's end was reached, or the monitor's landing is over.
+  bool done() const;
   bool armed() const { return armed_; }
   /// True once the vehicle touched down and was disarmed at the mission's end.
   bool landed() const { return landed_; }
+  /// True once the safety monitor's landing touched down.
+  bool emergency_landed() const { return emergency_landed_; }
   const sim::World& world() const { return world_; }
   const controller::Trajectory& trajectory() const { return *trajectory_; }
   /// The planning of a goal mission (empty for other missions).
@@ -98,6 +127,14 @@ class FlightLoop {
   controller::PositionPid pid_;
   controller::LinearMpc mpc_;
   bool use_mpc_;
+  EstimateFeed* feed_;
+  std::int64_t latency_steps_{0};
+  controller::SafetyMonitor monitor_;
+  double hold_z_m_{0.0};                 // the altitude held while the filter re-initialises
+  std::int64_t landing_start_ns_{0};     // the monitor's landing began
+  std::int64_t touchdown_ns_{-1};        // … and the vehicle has rested since
+  std::int64_t paused_ns_{0};            // the mission's clock stood still this long
+  std::deque<sim::PendingFrame> in_flight_;  // frames formed or forming, before their stamp
   sim::ObstacleField obstacles_;
   std::optional<PlanSummary> plan_;
   std::unique_ptr<controller::Trajectory> trajectory_;
@@ -114,6 +151,7 @@ class FlightLoop {
   RotorThrusts rotor_command_N_{};
   bool armed_{true};
   bool landed_{false};
+  bool emergency_landed_{false};
 };
 
 /// The reference trajectory of a waypoint or figure-8 mission that starts

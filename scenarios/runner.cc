@@ -54,6 +54,25 @@ nlohmann::ordered_json OrNull(const std::optional<T>& v) {
 
 }  // namespace
 
+double MaxExcursion(const controller::Trajectory& plan, const std::vector<Eigen::Vector3d>& flown) {
+  // The plan as a polyline of 1 cm-ish steps (every 10 ms at ≤ 1 m/s), then
+  // max over the flown points of the distance to the nearest segment.
+  std::vector<Eigen::Vector3d> line;
+  for (double t = 0.0; t < plan.duration_s(); t += 0.01) line.push_back(plan.Sample(t).p_W);
+  line.push_back(plan.Sample(plan.duration_s()).p_W);
+  double worst = 0.0;
+  for (const Eigen::Vector3d& p : flown) {
+    double best = (p - line.front()).norm();
+    for (std::size_t i = 1; i < line.size(); ++i) {
+      const Eigen::Vector3d d = line[i] - line[i - 1];
+      const double s = d.squaredNorm() > 0 ? std::clamp((p - line[i - 1]).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+      best = std::min(best, (p - line[i - 1] - s * d).norm());
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
 nlohmann::ordered_json CpuShares::PerSimSecond(double sim_s) const {
   const double k = sim_s > 0 ? 1.0 / sim_s : 0.0;
   return {{"visible_render", k * visible_render_s},     {"visible_formation", k * visible_formation_s},
@@ -67,7 +86,9 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   const fs::path out(out_dir);
   if (fs::exists(out)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
   if (threads < 1) throw ConfigError("--threads " + std::to_string(threads) + ": expected 1 or more");
-  FlightLoop loop(scenario, threads);  // loads the models: a bad model throws before any file exists
+  const bool closed_loop = scenario.params.control.state_source == "estimate";
+  EstimateFeed feed;
+  FlightLoop loop(scenario, threads, &feed);  // loads the models: a bad model throws before any file exists
 
   const fs::path partial = out.string() + ".partial-" + std::to_string(::getpid());
   fs::create_directories(partial);
@@ -89,7 +110,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       imu_csv.get());
   std::fputs(
       "#timestamp [ns],p_ref_x [m],p_ref_y [m],p_ref_z [m],p_x [m],p_y [m],p_z [m],"
-      "roll_cmd [rad],pitch_cmd [rad],yaw_rate_cmd [rad s^-1],thrust_cmd [N],armed\n",
+      "roll_cmd [rad],pitch_cmd [rad],yaw_rate_cmd [rad s^-1],thrust_cmd [N],armed,"
+      "p_seen_x [m],p_seen_y [m],p_seen_z [m],mode\n",
       control_csv.get());
 
   // Sample frames and the side-by-side video (visible | thermal view).
@@ -103,9 +125,9 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     const cv::Mat view = sim::ViewOf(f.image);
     if (f.image.camera == CameraId::kThermal) last_thermal_view = view;
     std::int64_t& next = next_frame_ns[f.image.camera];
-    if (out_params.frames_every_s > 0 && f.image.t_ns >= next) {
-      char name[64];
-      std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(f.image.camera), ToSeconds(f.image.t_ns));
+    if (out_params.frames_every_s > 0 && f.exposure_ns >= next) {
+      char name[64];  // named by the exposure: the scene at that time
+      std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(f.image.camera), ToSeconds(f.exposure_ns));
       cv::imwrite((partial / "frames" / name).string(), view);
       next += ToNanoseconds(out_params.frames_every_s);
     }
@@ -146,6 +168,10 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   std::int64_t error_count = 0;
   const bool mpc = scenario.params.control.controller == "mpc";
   std::vector<double> mpc_ms;
+  // The true path, for the excursion from the plan (every 0.1 s).
+  std::vector<Eigen::Vector3d> flown;
+  const std::int64_t excursion_every =
+      std::max<std::int64_t>(1, std::llround(0.1 * scenario.params.world.physics_rate_hz));
   int fallbacks = 0;
   // The frames' side of the run (the filter, frame counts, sample frames and
   // video), on a thread of its own with more than one thread.
@@ -153,6 +179,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   auto consume = [&](StepEvents& ev) {
     ev.AwaitFrames();
     if (estimator) estimator->OnStep(ev);
+    if (closed_loop) feed.Publish(ev.step, estimator->Snapshot());
     for (const auto& frame : ev.frames) {
       const bool visible = frame.image.camera == CameraId::kVisible;
       (visible ? metrics.visible_frames : metrics.thermal_frames) += 1;
@@ -169,10 +196,13 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   try {
     while (!loop.done()) {
       StepEvents ev = loop.Step(false);
+      for (const controller::SafetyEvent& e : ev.safety)
+        metrics.safety_events.push_back({ToSeconds(e.t_ns), e.cause, e.action});
       if (ev.control) {
         const ControlTick& c = *ev.control;
+        if (ev.step % excursion_every == 0) flown.push_back(c.truth.p_W_B);
         if (c.armed) {
-          sum_sq_error += (c.reference.p_W - c.state.p_W_B).squaredNorm();
+          sum_sq_error += (c.reference.p_W - c.truth.p_W_B).squaredNorm();
           ++error_count;
           if (mpc) mpc_ms.push_back(c.controller_cpu_ms);
           if (c.clearance_m)
@@ -180,11 +210,13 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
           fallbacks += c.mpc_fallback ? 1 : 0;
         }
         const Eigen::Vector3d& r = c.reference.p_W;
-        const Eigen::Vector3d& p = c.state.p_W_B;
-        std::fprintf(control_csv.get(), "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d\n",
-                     static_cast<long long>(c.state.t_ns), r.x(), r.y(), r.z(), p.x(), p.y(), p.z(),
+        const Eigen::Vector3d& p = c.truth.p_W_B;
+        const Eigen::Vector3d& s = c.state.p_W_B;
+        std::fprintf(control_csv.get(),
+                     "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%d,%.9g,%.9g,%.9g,%s\n",
+                     static_cast<long long>(c.truth.t_ns), r.x(), r.y(), r.z(), p.x(), p.y(), p.z(),
                      c.command.roll_rad, c.command.pitch_rad, c.command.yaw_rate_rad_s,
-                     c.command.thrust_N, c.armed ? 1 : 0);
+                     c.command.thrust_N, c.armed ? 1 : 0, s.x(), s.y(), s.z(), controller::ToString(c.mode));
       }
       if (ev.groundtruth) {
         const VehicleState& s = ev.groundtruth->truth.state;
@@ -208,7 +240,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
                      static_cast<long long>(m.t_ns), m.omega_B.x(), m.omega_B.y(), m.omega_B.z(),
                      m.f_B.x(), m.f_B.y(), m.f_B.z());
         if (progress && m.t_ns % 50'000'000 == 0)
-          progress(ToSeconds(loop.time_ns()), ToSeconds(loop.end_ns()));
+          progress(ToSeconds(loop.time_ns()), ToSeconds(loop.end_ns()),
+                   estimator ? estimator->latest_error_m() : std::nan(""));
       }
       // std::function wants a copyable task: the step (move-only futures) rides in a shared_ptr.
       consumer.Post([&consume, step = std::make_shared<StepEvents>(std::move(ev))] { consume(*step); });
@@ -227,6 +260,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   metrics.tracking_rmse_m = error_count ? std::sqrt(sum_sq_error / error_count) : 0.0;
   metrics.final_tilt_deg = controller::TiltOf(loop.world().State().q_W_B) * kRadToDeg;
   metrics.landed = loop.landed();
+  if (loop.emergency_landed() && metrics.status == "ok") metrics.status = "emergency_landing";
+  metrics.max_excursion_m = MaxExcursion(loop.trajectory(), flown);
   metrics.sim_duration_s = ToSeconds(loop.time_ns());
   metrics.wall_time_s = wall;
   metrics.real_time_factor = wall > 0 ? metrics.sim_duration_s / wall : 0.0;
@@ -254,6 +289,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       {"scenario", scenario.params.name},
       {"seed", scenario.params.seed},
       {"status", metrics.status},
+      {"state_source", scenario.params.control.state_source},
       {"tracking_rmse_m", metrics.tracking_rmse_m},
       {"max_tilt_deg", metrics.max_tilt_deg},
       {"final_tilt_deg", metrics.final_tilt_deg},
@@ -269,6 +305,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       {"mpc_fallbacks", OrNull(metrics.mpc_fallbacks)},
       {"min_clearance_m", OrNull(metrics.min_clearance_m)},
       {"collisions", metrics.collisions},
+      {"max_excursion_m", metrics.max_excursion_m},
       {"plan_time_s", OrNull(metrics.plan_time_s)},
       {"plan_first_solution_s", OrNull(metrics.plan_first_solution_s)},
       {"path_length_m", OrNull(metrics.path_length_m)},
@@ -278,6 +315,10 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       {"cpu_s_per_sim_s", metrics.cpu.PerSimSecond(metrics.sim_duration_s)},
   };
   if (metrics.estimator) j.update(metrics.estimator->ToJson());
+  nlohmann::ordered_json events = nlohmann::ordered_json::array();
+  for (const SafetyRecord& e : metrics.safety_events)
+    events.push_back({{"time_s", e.time_s}, {"cause", e.cause}, {"action", e.action}});
+  j["safety_events"] = events;
   WriteText(partial / "metrics.json", j.dump(2) + "\n");
   gt_csv.reset();
   gt_tum.reset();

@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "scenarios/estimator_run.h"
 #include "scenarios/scenario.h"
@@ -39,8 +40,15 @@ struct CpuShares {
   nlohmann::ordered_json PerSimSecond(double sim_s) const;
 };
 
+/// A safety monitor transition, as metrics.json lists it.
+struct SafetyRecord {
+  double time_s;
+  std::string cause;
+  std::string action;
+};
+
 struct RunMetrics {
-  std::string status{"ok"};  // "ok" or the error that stopped the run
+  std::string status{"ok"};  // "ok", "emergency_landing" (the safety monitor landed) or the error that stopped the run
   double tracking_rmse_m{0.0};     // RMS |p_ref − p| over armed control ticks
   double max_tilt_deg{0.0};
   double final_tilt_deg{0.0};
@@ -71,14 +79,23 @@ struct RunMetrics {
   std::optional<EstimatorMetrics> estimator;
   int threads{1};
   CpuShares cpu;
+  // The largest distance of the true path (every 0.1 s) from the planned one, m.
+  double max_excursion_m{0.0};
+  // The safety monitor's transitions (closed loop).
+  std::vector<SafetyRecord> safety_events;
 };
 
-/// Called now and then with the simulated time and the run's end (s).
-using ProgressFn = std::function<void(double t_s, double end_s)>;
+/// Called now and then with the simulated time, the run's end (s) and the
+/// estimate's latest position error (m; NaN without a filter).
+using ProgressFn = std::function<void(double t_s, double end_s, double error_m)>;
 
 /// Called with the finished (still partial) folder before it is renamed, to
 /// add derived files such as plots and the report.
 using FinishFn = std::function<void(const std::string& folder)>;
+
+/// The largest distance of the `flown` points from the `plan`'s path (the
+/// polyline of its samples every 10 ms), m.
+double MaxExcursion(const controller::Trajectory& plan, const std::vector<Eigen::Vector3d>& flown);
 
 /// Runs `scenario` into `out_dir`.  Throws ConfigError if `out_dir` exists or
 /// the models do not load (nothing is left behind); a failure during the run

@@ -89,6 +89,18 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
       throw ConfigError(Locate(doc, key) + ": " + std::to_string(m.min_candidate_frames) +
                         " frames of a window of " + std::to_string(m.window_frames) + " can never be reached");
   }
+  const bool filter = p.HasCameras() && p.estimator.ekf.enabled;
+  if (p.control.state_source == "estimate" && !filter)
+    throw ConfigError(Locate(doc, "control.state_source") +
+                      ": 'estimate' needs the filter (a camera and estimator.ekf.enabled: true)");
+  if (filter && p.mission.ground_idle_s < p.estimator.ekf.init_duration_s)
+    throw ConfigError(Locate(doc, "mission.ground_idle_s") + ": " + FormatDouble(p.mission.ground_idle_s) +
+                      " s is shorter than estimator.ekf.init_duration_s (" +
+                      FormatDouble(p.estimator.ekf.init_duration_s) +
+                      " s): the filter initialises while the vehicle rests on the ground");
+  if (p.control.state_source == "estimate" && p.estimator.latency_s * physics < 1.0 - 1e-9)
+    throw ConfigError(Locate(doc, "estimator.latency_s") + ": " + FormatDouble(p.estimator.latency_s) +
+                      " s is shorter than one physics step (1/world.physics_rate_hz)");
   const std::pair<const char*, std::pair<int, int>> level_ranges[] = {
       {"estimator.corners", {p.estimator.corners.first_level, p.estimator.corners.last_level}},
       {"estimator.ekf.patch", {p.estimator.ekf.patch.first_level, p.estimator.ekf.patch.last_level}}};
@@ -116,6 +128,22 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
                           "...' in " + p.world.environment.path + " or the vehicle");
   }
   return s;
+}
+
+RigCalibration Scenario::BelievedRig() const {
+  const SensorsParams& s = params.sensors;
+  return {BelievedCalibration(s.visible, s.calibration_error.visible),
+          BelievedCalibration(s.thermal, s.calibration_error.thermal)};
+}
+
+ImuNoiseParams Scenario::BelievedImu() const {
+  ImuNoiseParams imu = params.sensors.imu;
+  const double k = params.sensors.calibration_error.imu_noise_scale;
+  imu.gyro_noise_density_rad_s_rthz *= k;
+  imu.gyro_random_walk_rad_s2_rthz *= k;
+  imu.accel_noise_density_m_s2_rthz *= k;
+  imu.accel_random_walk_m_s3_rthz *= k;
+  return imu;
 }
 
 std::string EffectiveConfigYaml(ScenarioParams params) {

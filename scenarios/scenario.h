@@ -15,8 +15,10 @@
 #include "models/occupancy_grid.h"
 #include "controller/path_planner.h"
 #include "controller/position_pid.h"
+#include "controller/safety_monitor.h"
 #include "controller/waypoint_trajectory.h"
 #include "models/config.h"
+#include "models/camera_calibration.h"
 #include "models/camera_rig.h"
 #include "models/imu_spec.h"
 #include "models/thermal_materials.h"
@@ -32,6 +34,8 @@ struct SensorsParams {
   FilePath rig;  // camera rig file; empty: no cameras
   VisibleCameraParams visible;  // defaults from the rig; keys here override it
   ThermalCameraParams thermal;
+  // What the filter believes differs from the above (the truth the simulator uses).
+  CalibrationErrorParams calibration_error;
 
   template <class V>
   void Visit(V& v) {
@@ -39,6 +43,7 @@ struct SensorsParams {
     v("rig", rig);
     v("visible", visible);
     v("thermal", thermal);
+    v("calibration_error", calibration_error);
   }
 };
 
@@ -69,9 +74,15 @@ struct EstimatorParams {
   estimator::EntropyMaskConfig entropy_mask;
   estimator::CornerParams corners;
   estimator::EkfParams ekf;
+  // In closed loop the controller sees the filter's output this late: its
+  // processing latency, in sim time (at least one physics step).  The
+  // default rounds up the p99 of the filter's CPU time per frame on
+  // mine_dust (3.8 ms, docs/performance.md).
+  double latency_s{0.005};
 
   template <class V>
   void Visit(V& v) {
+    v("latency_s", latency_s, InRange(0.0, 1.0));
     v("entropy_mask", entropy_mask);
     v("corners", corners);
     v("ekf", ekf);
@@ -90,21 +101,23 @@ struct OutputParams {
 };
 
 struct ControlParams {
-  std::string state_source{"groundtruth"};  // what the controller flies on
+  std::string state_source{"groundtruth"};  // what the controller flies on: groundtruth or estimate
   std::string controller{"mpc"};
   double rate_hz{100.0};  // position controller
   controller::AttitudeControlParams attitude;
   controller::PositionPidParams pid;
   controller::LinearMpcParams mpc;
+  controller::SafetyParams safety;  // closed loop: the filter's health
 
   template <class V>
   void Visit(V& v) {
-    v("state_source", state_source, OneOf({"groundtruth"}));
+    v("state_source", state_source, OneOf({"groundtruth", "estimate"}));
     v("controller", controller, OneOf({"mpc", "pid"}));
     v("rate_hz", rate_hz, Positive());
     v("attitude", attitude);
     v("pid", pid);
     v("mpc", mpc);
+    v("safety", safety);
   }
 };
 
@@ -170,6 +183,10 @@ struct Scenario {
   std::string file;
 
   CameraRig rig() const { return {params.sensors.visible, params.sensors.thermal}; }
+  /// The calibration the filter reads: the true rig with sensors.calibration_error.
+  RigCalibration BelievedRig() const;
+  /// The IMU noise the filter reads: the true one × calibration_error.imu_noise_scale.
+  ImuNoiseParams BelievedImu() const;
 };
 
 /// Reads `file`, applies `overrides` ("a.b.c=value", in order), validates.

@@ -86,7 +86,7 @@ SeedSummary SummarizeSeeds(const std::vector<SeedRun>& runs) {
 
 std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vector<std::string>& overrides,
                               const std::vector<std::uint64_t>& seeds, const std::string& out_dir,
-                              const std::function<void(std::size_t, double, double)>& progress,
+                              const std::function<void(std::size_t, double, double, double)>& progress,
                               const FinishFn& finish, int threads) {
   if (seeds.empty()) throw ConfigError("--seeds: no seed to run");
   if (fs::exists(out_dir)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
@@ -101,7 +101,7 @@ std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vecto
   fs::create_directories(partial);
   std::vector<SeedRun> runs;
   for (std::size_t i = 0; i < seeds.size(); ++i) {
-    const ProgressFn one = progress ? ProgressFn([&, i](double t, double end) { progress(i, t, end); }) : nullptr;
+    const ProgressFn one = progress ? ProgressFn([&, i](double t, double end, double error_m) { progress(i, t, end, error_m); }) : nullptr;
     runs.push_back({seeds[i], RunScenario(scenarios[i], (partial / ("seed-" + std::to_string(seeds[i]))).string(),
                                           one, finish, threads)});
   }

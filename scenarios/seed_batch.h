@@ -53,7 +53,7 @@ SeedSummary SummarizeSeeds(const std::vector<SeedRun>& runs);
 /// RunScenario.
 std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vector<std::string>& overrides,
                               const std::vector<std::uint64_t>& seeds, const std::string& out_dir,
-                              const std::function<void(std::size_t, double, double)>& progress = nullptr,
+                              const std::function<void(std::size_t, double, double, double)>& progress = nullptr,
                               const FinishFn& finish = nullptr, int threads = 1);
 
 }  // namespace murk

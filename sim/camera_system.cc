@@ -170,7 +170,8 @@ PendingFrame CameraSystem::Start(const World& world, CameraId camera, const Came
                                  RenderFn render, FormFn form) {
   ImagingConditions c = Conditions(world, mount);
   const std::int64_t t_ns = world.time_ns();
-  return {camera, lane.Submit(world, [c, dust, t_ns, render, form](Renderer& r, RenderScene& scene) {
+  const std::int64_t stamp_ns = t_ns + ToNanoseconds(mount.time_offset_s);
+  return {camera, stamp_ns, lane.Submit(world, [c, dust, t_ns, stamp_ns, render, form](Renderer& r, RenderScene& scene) {
             // The dust as it was at the frame's tick; CPU times of both stages.
             ImagingConditions with_dust = c;
             with_dust.dust = dust.get();
@@ -181,6 +182,9 @@ PendingFrame CameraSystem::Start(const World& world, CameraId camera, const Came
             CameraFrame frame = form(image, depth, with_dust, t_ns);
             frame.render_cpu_ms = rendered_ms - start_ms;
             frame.formation_cpu_ms = ThreadCpuMs() - rendered_ms;
+            frame.exposure_ns = t_ns;
+            frame.image.t_ns = stamp_ns;
+            if (!frame.dust_free.data.empty()) frame.dust_free.t_ns = stamp_ns;
             return frame;
           })};
 }

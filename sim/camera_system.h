@@ -40,9 +40,11 @@ struct RenderParams {
   }
 };
 
-/// A frame started at a physics tick: formed, or being formed in its lane.
+/// A frame started at a physics tick (its exposure): formed, or being formed
+/// in its lane.  It is delivered at its stamp, stamp_ns.
 struct PendingFrame {
   CameraId camera;
+  std::int64_t stamp_ns;
   std::future<CameraFrame> frame;
 };
 

@@ -44,8 +44,12 @@ struct ImagingConditions {
 /// its dust-free twin: the image the same sensor would have given without
 /// the grains, with the frame's exposure, gain and noise draws, so that
 /// the two differ only by what the dust did.
+/// A formed frame.  `image.t_ns` is the camera's stamp, the true exposure
+/// time plus the camera's time offset (CameraMount::time_offset_s);
+/// `exposure_ns` is the true exposure time, at which the depth was rendered.
 struct CameraFrame {
   Image image;
+  std::int64_t exposure_ns{0};
   cv::Mat dust_label;
   cv::Mat depth_m;
   Image dust_free;  // empty unless asked for and dust is on

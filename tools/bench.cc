@@ -91,10 +91,14 @@ int Finish(const std::map<std::string, double>& figures, const std::string& json
   return 0;
 }
 
+// The benchmarks of parts (physics, cameras, mask, control) fly the mission
+// on ground truth: they time a part, not the filter.
+const std::string kOnGroundTruth = "control.state_source=groundtruth";
+
 }  // namespace
 
 int BenchPhysics(const std::string& scenario_file, const std::string& json_file) {
-  const Scenario scenario = LoadScenario(scenario_file, {});
+  const Scenario scenario = LoadScenario(scenario_file, {kOnGroundTruth});
   benchmark::RegisterBenchmark("physics_imu_control/1_sim_second", [&](benchmark::State& state) {
     const std::int64_t steps = FlySimulatedSeconds(scenario, state);
     state.counters["us_per_physics_step"] = benchmark::Counter(
@@ -108,7 +112,7 @@ int BenchPhysics(const std::string& scenario_file, const std::string& json_file)
 }
 
 int BenchRender(const std::string& scenario_file, const std::string& json_file, int threads) {
-  const Scenario scenario = LoadScenario(scenario_file, {});
+  const Scenario scenario = LoadScenario(scenario_file, {kOnGroundTruth});
   if (!scenario.params.HasCameras())
     throw ConfigError(scenario_file + ": sensors.rig: the scenario has no cameras to benchmark");
   // One loop flown to 3 s (dust lifted, exposure settled) for the per-frame
@@ -219,7 +223,7 @@ int BenchRender(const std::string& scenario_file, const std::string& json_file, 
 }
 
 int BenchLoop(const std::string& scenario_file, const std::string& json_file, int threads) {
-  const Scenario scenario = LoadScenario(scenario_file, {});
+  const Scenario scenario = LoadScenario(scenario_file, {});  // as `murk run` flies it: closed loop if so set
   char scratch_template[] = "/tmp/murk-bench-loop-XXXXXX";
   if (!::mkdtemp(scratch_template)) throw std::runtime_error("cannot make a scratch folder in /tmp");
   const std::filesystem::path scratch(scratch_template);
@@ -254,7 +258,7 @@ int BenchLoop(const std::string& scenario_file, const std::string& json_file, in
 }
 
 int BenchControl(const std::string& scenario_file, const std::string& json_file) {
-  const Scenario scenario = LoadScenario(scenario_file, {});
+  const Scenario scenario = LoadScenario(scenario_file, {kOnGroundTruth});
   const ScenarioParams& p = scenario.params;
 
   // One MPC update on the figure-8 reference at 2 m/s, the state slightly off
@@ -315,7 +319,7 @@ int BenchControl(const std::string& scenario_file, const std::string& json_file)
 }
 
 int BenchMask(const std::string& scenario_file, const std::string& json_file) {
-  const Scenario scenario = LoadScenario(scenario_file, {});
+  const Scenario scenario = LoadScenario(scenario_file, {kOnGroundTruth});
   if (!scenario.params.HasCameras() || !scenario.params.sensors.thermal.enabled)
     throw ConfigError(scenario_file + ": sensors.thermal: the benchmark needs the 640x512 thermal camera");
   // A 640 × 512 thermal frame of the scenario after 2 s.

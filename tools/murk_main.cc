@@ -78,11 +78,12 @@ std::string DefaultOutDir(const std::string& name) {
   return "runs/" + name + "-" + stamp;
 }
 
-// "  12.3 / 40.0 s   RTF 85.1x   ETA 0:01" on a terminal, refreshed in place.
+// "  12.3 / 40.0 s   RTF 0.9x   ETA 0:31   error 0.042 m" on a terminal,
+// refreshed in place (the error: the estimate's, against the truth).
 class ProgressLine {
  public:
   ProgressLine() : enabled_(::isatty(STDERR_FILENO)), start_(Clock::now()) {}
-  void operator()(double t_s, double end_s) {
+  void operator()(double t_s, double end_s, double error_m) {
     if (!enabled_) return;
     const double wall = std::chrono::duration<double>(Clock::now() - start_).count();
     if (wall - last_ < 0.2) return;
@@ -91,6 +92,7 @@ class ProgressLine {
     const int eta = rtf > 0 ? static_cast<int>((end_s - t_s) / rtf) : 0;
     std::fprintf(stderr, "\r%8.1f / %.1f s   RTF %6.1fx   ETA %d:%02d ", t_s, end_s, rtf,
                  eta / 60, eta % 60);
+    if (std::isfinite(error_m)) std::fprintf(stderr, "  error %.3f m ", error_m);
   }
   ~ProgressLine() {
     if (enabled_ && last_ > 0) std::fputs("\r\033[K", stderr);
@@ -173,7 +175,11 @@ int Snapshot(const std::vector<std::string>& args,
   const ScenarioArgs a = ParseScenarioArgs(args, true);
   if (a.time_s < 0) throw UsageError(args[0] + " needs --time T");
   if (a.out_dir.empty()) throw UsageError(args[0] + " needs --out DIR");
-  return command(murk::LoadScenario(a.scenario_file, a.overrides), a.time_s, a.out_dir);
+  // A snapshot flies the mission on ground truth up to its time: it shows
+  // the scene and the cameras, not the filter.
+  std::vector<std::string> overrides = a.overrides;
+  overrides.push_back("control.state_source=groundtruth");
+  return command(murk::LoadScenario(a.scenario_file, overrides), a.time_s, a.out_dir);
 }
 
 // The filter's scores of one run, when it ran.
@@ -196,7 +202,9 @@ int RunBatch(const ScenarioArgs& a) {
     ProgressLine progress;
     runs = murk::RunSeeds(
         a.scenario_file, a.overrides, seeds, out_dir,
-        [&](std::size_t i, double t, double end) { progress(static_cast<double>(i) * end + t, seeds.size() * end); },
+        [&](std::size_t i, double t, double end, double error_m) {
+          progress(static_cast<double>(i) * end + t, seeds.size() * end, error_m);
+        },
         WriteReport, a.threads);
   }
   std::printf("%s/seeds.json\n  seed  status  drift %%   ATE m   NEES  diverged\n", out_dir.c_str());
@@ -228,7 +236,7 @@ int Run(const std::vector<std::string>& args) {
   {
     ProgressLine progress;
     m = murk::RunScenario(
-        scenario, out_dir, [&](double t, double end) { progress(t, end); }, WriteReport, a.threads);
+        scenario, out_dir, [&](double t, double end, double error_m) { progress(t, end, error_m); }, WriteReport, a.threads);
   }
   std::printf("%s/report.html: %s\n", out_dir.c_str(), m.status.c_str());
   std::printf("  tracking_rmse_m   %.4f\n  max_tilt_deg      %.2f\n  landed            %s\n"

@@ -2,6 +2,7 @@
 // wall, exact IMU samples (plus the configured noise), images rendered by
 // ray casting.  No simulator: this isolates the filter's own behaviour.
 #include "estimator/ekf.h"
+#include "models/camera_rig.h"
 
 #include <gtest/gtest.h>
 

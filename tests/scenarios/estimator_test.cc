@@ -1,6 +1,7 @@
 // The filter on short simulated flights, in CI: the mine drift with dust,
 // both cameras at half resolution, take-off and the first 10 m (22 s), on
-// three seeds (each draws its own IMU biases, noise, dust and thermal
+// three seeds, in closed loop (the MPC flies on the estimate) with the
+// scenario's calibration errors (each draws its own IMU biases, noise, dust and thermal
 // fixed pattern).  Dead reckoning on the IMU alone drifts by metres in that
 // time; the bound is 5 % per flight.  Guards the whole chain (renderer →
 // cameras → mask → filter → metrics), not only the filter on synthetic
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "scenarios/seed_batch.h"
+#include "tests/scenarios/half_resolution.h"
 
 namespace murk {
 namespace {
@@ -25,14 +27,10 @@ namespace fs = std::filesystem;
 TEST(EstimatorScenario, ShortMineFlightsStayWithinTheirDriftBoundAndTheFilterIsConsistent) {
   const fs::path dir = fs::temp_directory_path() / "murk_estimator_scenario_test";
   fs::remove_all(dir);
-  const std::vector<SeedRun> runs = RunSeeds(
-      std::string(MURK_SOURCE_DIR) + "/scenarios/mine_dust.yaml",
-      {"duration_s=22", "output.frames_every_s=0",
-       "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, "
-       "k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}",
-       "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, "
-       "k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"},
-      {1, 2, 3}, dir.string());
+  std::vector<std::string> overrides = HalfResolutionCameras();
+  overrides.insert(overrides.end(), {"duration_s=22", "output.frames_every_s=0"});
+  const std::vector<SeedRun> runs =
+      RunSeeds(std::string(MURK_SOURCE_DIR) + "/scenarios/mine_dust.yaml", overrides, {1, 2, 3}, dir.string());
   for (const SeedRun& r : runs) {
     SCOPED_TRACE("seed " + std::to_string(r.seed));
     ASSERT_EQ(r.metrics.status, "ok");
@@ -47,6 +45,8 @@ TEST(EstimatorScenario, ShortMineFlightsStayWithinTheirDriftBoundAndTheFilterIsC
                 seed, e.landmark_pixel_error_p50_visible, e.landmark_pixel_error_p50_thermal,
                 e.landmark_inverse_depth_error_p50);
     EXPECT_FALSE(e.diverged);
+    EXPECT_TRUE(r.metrics.safety_events.empty());
+    EXPECT_LT(r.metrics.max_excursion_m, 0.3);  // the MPC flies the plan on the estimate
     EXPECT_EQ(e.resets, 0);
     EXPECT_GT(e.distance_m, 8.0);
     EXPECT_GT(e.features_inserted_thermal, 25);

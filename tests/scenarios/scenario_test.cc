@@ -49,7 +49,7 @@ TEST_F(BadScenario, WrongType) {
 
 TEST_F(BadScenario, InvalidChoice) {
   EXPECT_EQ(Error(head_ + "control:\n  state_source: gps\n"),
-            path_ + ":5: control.state_source: invalid choice 'gps' (choose one of: groundtruth)");
+            path_ + ":5: control.state_source: invalid choice 'gps' (choose one of: groundtruth, estimate)");
 }
 
 TEST_F(BadScenario, NegativeRate) {
@@ -87,6 +87,23 @@ TEST_F(BadScenario, LensThatCannotBeInverted) {
                           "  visible:\n    intrinsics: {fx: 200, fy: 200, k1: -0.9}\n";
   const std::string e = Error(head_ + rig);
   EXPECT_EQ(e.substr(0, e.find(": intrinsics:")), path_ + ":7: sensors.visible.intrinsics") << e;
+}
+
+TEST_F(BadScenario, ClosedLoopNeedsTheFilterAndAStaticStart) {
+  const std::string rig = "sensors:\n  rig: " + kRoot + "/models/rigs/m100_vis_thermal.yaml\n";
+  EXPECT_EQ(Error(head_ + "control:\n  state_source: estimate\n"),
+            path_ + ":5: control.state_source: 'estimate' needs the filter (a camera and estimator.ekf.enabled: true)");
+  // The filter initialises on the ground: the idle must cover its static start.
+  EXPECT_EQ(Error(head_ + rig + "mission:\n  ground_idle_s: 0.5\n"),
+            path_ + ":7: mission.ground_idle_s: 0.5 s is shorter than estimator.ekf.init_duration_s (1.0 s): "
+                    "the filter initialises while the vehicle rests on the ground");
+  EXPECT_EQ(Error(head_ + rig),
+            path_ + ": mission.ground_idle_s: 0.0 s is shorter than estimator.ekf.init_duration_s (1.0 s): "
+                    "the filter initialises while the vehicle rests on the ground");
+  EXPECT_EQ(Error(head_ + rig + "mission:\n  ground_idle_s: 1.0\ncontrol:\n  state_source: estimate\n"), "");
+  EXPECT_EQ(Error(head_ + rig + "mission:\n  ground_idle_s: 1.0\ncontrol:\n  state_source: estimate\n" +
+                  "estimator:\n  latency_s: 0.0002\n"),
+            path_ + ":11: estimator.latency_s: 0.0002 s is shorter than one physics step (1/world.physics_rate_hz)");
 }
 
 TEST_F(BadScenario, WindowThatCanNeverFill) {
