@@ -68,4 +68,18 @@ Eigen::VectorXd BoxMinus(const FilterState& a, const FilterState& b) {
   return d;
 }
 
+void CameraPose(const FilterState& x, int camera, Eigen::Matrix3d* R_W_C, Eigen::Vector3d* p_W_C) {
+  const Extrinsics& e = x.cameras[static_cast<std::size_t>(camera)];
+  const Eigen::Matrix3d R_W_B = x.q_W_B.toRotationMatrix();
+  *R_W_C = R_W_B * e.q_B_C.toRotationMatrix();
+  *p_W_C = x.p_W + R_W_B * e.p_B_C;
+}
+
+bool AllFinite(const FilterState& x) {
+  bool ok = x.p_W.allFinite() && x.v_W.allFinite() && x.q_W_B.coeffs().allFinite() && x.b_a.allFinite() &&
+            x.b_g.allFinite();
+  for (const auto& l : x.landmarks) ok = ok && (!l.active || (std::isfinite(l.rho) && l.q_mu.coeffs().allFinite()));
+  return ok;
+}
+
 }  // namespace murk::estimator

@@ -79,4 +79,10 @@ Eigen::VectorXd BoxMinus(const FilterState& a, const FilterState& b);
 /// rotation taking μ_b to μ_a.
 Eigen::Vector2d BearingMinus(const Eigen::Vector3d& mu_a, const LandmarkState& b);
 
+/// Camera c's pose in W: R_W_C = R_W_B·R_B_C, p_W_C = p_W + R_W_B·p_B_C.
+void CameraPose(const FilterState& x, int camera, Eigen::Matrix3d* R_W_C, Eigen::Vector3d* p_W_C);
+
+/// False if any robot entry or any active landmark is NaN or infinite.
+bool AllFinite(const FilterState& x);
+
 }  // namespace murk::estimator

@@ -1,0 +1,107 @@
+#include "estimator/photometric_update.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+
+#include "estimator/so3.h"
+#include "estimator/state_helper.h"
+
+namespace murk::estimator {
+namespace {
+
+constexpr double kMaxWarpAreaRatio = 4.0;  // a patch's area scale, either way
+
+}  // namespace
+
+bool ProjectLandmark(const CameraModel& model, const LandmarkState& l, Eigen::Vector2d* uv,
+                     Eigen::Matrix2d* d_uv_d_mu) {
+  const Eigen::Vector3d mu = l.bearing();
+  Eigen::Matrix<double, 2, 3> J;
+  if (!model.Project(mu, uv, &J)) return false;
+  if (d_uv_d_mu) *d_uv_d_mu = J * (-Skew(mu) * l.Tangent());
+  return true;
+}
+
+bool PatchWarp(const CameraModel& model, const Eigen::Vector3d& p_C, const Eigen::Matrix3d& R_C0_C,
+               const Eigen::Vector3d& p_C0_C, Eigen::Matrix2d* warp) {
+  const Eigen::Vector3d p0 = R_C0_C * p_C + p_C0_C;
+  if (p0.z() <= 1e-6 || p_C.z() <= 1e-6) return false;
+  const CameraIntrinsics& k = model.intrinsics();
+  const Eigen::Vector2d x_n = p0.head<2>() / p0.z();  // the ray of u0 = π(p0)
+  Eigen::Matrix2d d_xd_d_xn;
+  model.Distort(x_n, &d_xd_d_xn);
+  const Eigen::Matrix2d d_xn_d_u = d_xd_d_xn.inverse() * Eigen::Vector2d(1.0 / k.fx, 1.0 / k.fy).asDiagonal();
+  const Eigen::Vector3d n(x_n.x(), x_n.y(), 1.0);
+  const Eigen::Vector3d b = n.normalized();
+  const Eigen::Matrix<double, 3, 2> d_b_d_u =
+      (Eigen::Matrix3d::Identity() - b * b.transpose()).leftCols<2>() * d_xn_d_u / n.norm();
+  Eigen::Vector2d uv;
+  Eigen::Matrix<double, 2, 3> d_u_d_p;
+  model.Project(p_C, &uv, &d_u_d_p);  // the Jacobian even where u leaves the image
+  *warp = d_u_d_p * R_C0_C.transpose() * p0.norm() * d_b_d_u;
+  return warp->allFinite();
+}
+
+bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eigen::Vector2d& delta_mu,
+                     const ImagePyramid& pyramid, const MultilevelPatch& patch, const Eigen::Matrix2d& warp,
+                     const PatchParams& params, double huber_k, PhotometricMeasurement* m) {
+  LandmarkState li = l;
+  li.q_mu = ExpQ(l.Tangent() * delta_mu) * l.q_mu;
+  if (!ProjectLandmark(model, li, &m->uv, &m->d_uv_d_mu)) return false;
+  m->lin = LinearizePatch(pyramid, patch, m->uv, warp, params, huber_k);
+  if (m->lin.valid) m->H = m->lin.A * m->d_uv_d_mu;
+  return true;
+}
+
+UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, int slot, const ImagePyramid& pyramid,
+                             const PatchView& view, FilterState& x, Eigen::MatrixXd& P) {
+  const LandmarkState& l = x.landmarks[static_cast<std::size_t>(slot)];
+  const EkfCameraParams& cam = CameraParamsOf(params, l.camera);
+  const int k = LandmarkIndex(slot);
+  // The patch's warp from the view it was extracted in (held over the
+  // iterations); a patch seen at more than twice or half its size
+  // (|det W| outside [1/kMaxWarpAreaRatio, kMaxWarpAreaRatio]) no longer matches.
+  Eigen::Matrix3d R_W_C;
+  Eigen::Vector3d p_W_C;
+  CameraPose(x, l.camera, &R_W_C, &p_W_C);
+  const Eigen::Matrix3d R_C0_C = view.R_W_C0.transpose() * R_W_C;
+  Eigen::Matrix2d warp;
+  const Eigen::Vector3d p_C0_C = view.R_W_C0.transpose() * (p_W_C - view.p_W_C0);
+  if (!PatchWarp(model, l.bearing() / std::max(l.rho, 1e-3), R_C0_C, p_C0_C, &warp) ||
+      !(std::abs(warp.determinant()) >= 1.0 / kMaxWarpAreaRatio && std::abs(warp.determinant()) <= kMaxWarpAreaRatio))
+    return UpdateOutcome::kRejected;
+  const Eigen::Matrix2d P_mm = P.block<2, 2>(k, k);
+  const double nominal_var = cam.intensity_sigma * cam.intensity_sigma;
+  Eigen::Vector2d delta = Eigen::Vector2d::Zero(), r = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d H = Eigen::Matrix2d::Zero(), S = Eigen::Matrix2d::Identity();
+  PhotometricMeasurement m;
+  for (int it = 0; it < params.max_iterations; ++it) {
+    // The iterate μ_i = μ̂ ⊞ δ_i; δ lives in μ̂'s tangent (N).
+    if (!MeasureLandmark(model, l, delta, pyramid, view.patch, warp, params.patch, cam.huber_k, &m))
+      return UpdateOutcome::kLeftImage;
+    if (!m.lin.valid) break;
+    H = m.H;
+    // The patch's own misfit, where it exceeds σ_I: model error that
+    // grows with the patch's contrast (interpolation across a hot edge).
+    const double var = std::max(nominal_var, m.lin.residual_variance);
+    S = H * P_mm * H.transpose() + var * Eigen::Matrix2d::Identity();
+    r = -m.lin.b + H * delta;
+    const Eigen::Vector2d next = P_mm * H.transpose() * S.ldlt().solve(r);
+    const double step_px = (m.d_uv_d_mu * (next - delta)).norm();
+    delta = next;
+    if (step_px < params.iteration_tolerance_px) break;
+  }
+  const PhotometricLinearization& lin = m.lin;
+  const bool gated = lin.valid && r.dot(S.ldlt().solve(r)) <= params.mahalanobis_gate &&
+                     lin.gain >= 1.0 / cam.max_gain_change && lin.gain <= cam.max_gain_change &&
+                     lin.mean_abs_residual <= std::max(cam.max_mean_abs_residual,
+                                                       cam.max_relative_residual * view.patch.contrast);
+  if (!gated) return UpdateOutcome::kRejected;
+  const Eigen::Matrix<double, Eigen::Dynamic, 2> P_Ht = P.middleCols<2>(k) * H.transpose();
+  EkfUpdate(x, P, P_Ht, S, r);
+  return UpdateOutcome::kUpdated;
+}
+
+}  // namespace murk::estimator

@@ -1,0 +1,110 @@
+// The photometric update's measurement Jacobian: the landmark's pixel
+// u = π(μ̂ ⊞ δμ) on its bearing error δμ, and H = A·∂u/∂δμ, the Jacobian of
+// the patch's reduced measurement b, both against finite differences.
+#include "estimator/photometric_update.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "estimator/so3.h"
+#include "jacobian_check.h"
+
+namespace murk::estimator {
+namespace {
+
+using testing::ExpectJacobianMatchesFiniteDifference;
+
+const CameraModel kModel(CameraIntrinsics{640, 512, 765.0, 760.0, 319.5, 255.5, -0.05, 0.01, 0.001, -0.002});
+
+// A smooth 14-bit scene (wavelengths ≥ 80 px), so that the bilinear image
+// between samples has the slope the patch's central differences say.
+cv::Mat SmoothImage() {
+  cv::Mat m(512, 640, CV_16U);
+  for (int y = 0; y < m.rows; ++y)
+    for (int x = 0; x < m.cols; ++x)
+      m.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(std::lround(
+          8000.0 + 2500.0 * std::sin(2 * M_PI * x / 100.0 + 0.3) * std::sin(2 * M_PI * y / 80.0 + 1.1) +
+          1500.0 * std::cos(2 * M_PI * (x - 0.6 * y) / 120.0)));
+  return m;
+}
+
+// The landmark whose pixel is u0 (a multiple of 4: every patch sample of
+// levels 1 and 2 falls on a pixel-cell centre, where the bilinear slope is
+// the central difference to second order).
+LandmarkState LandmarkAt(const Eigen::Vector2d& u0) {
+  LandmarkState l;
+  l.active = true;
+  SetBearing(l, kModel.Unproject(u0));
+  l.rho = 0.4;
+  return l;
+}
+
+LandmarkState Perturbed(const LandmarkState& l, const Eigen::VectorXd& d) {
+  LandmarkState p = l;
+  p.q_mu = ExpQ(l.Tangent() * d.head<2>()) * l.q_mu;
+  return p;
+}
+
+TEST(PhotometricMeasurement, PixelJacobianOnTheBearingErrorMatchesFiniteDifferences) {
+  const cv::Mat image = SmoothImage();
+  const ImagePyramid pyramid(image, 3, 1);
+  const PatchParams params;
+  const LandmarkState l = LandmarkAt({300.0, 232.0});
+  MultilevelPatch patch;
+  ASSERT_TRUE(ExtractPatch(pyramid, {300.0, 232.0}, params, &patch));
+  PhotometricMeasurement m;
+  ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector2d::Zero(), pyramid, patch, Eigen::Matrix2d::Identity(), params,
+                              1e9, &m));
+  ExpectJacobianMatchesFiniteDifference(
+      "du/d(delta mu)",
+      [&](const Eigen::VectorXd& d) {
+        Eigen::Vector2d u;
+        EXPECT_TRUE(ProjectLandmark(kModel, Perturbed(l, d), &u));
+        return Eigen::VectorXd(u - m.uv);
+      },
+      m.d_uv_d_mu, 1e-7, 1e-5);
+  // The iterate's own pixel: μ̂ ⊞ δμ through MeasureLandmark is the same map.
+  PhotometricMeasurement at;
+  const Eigen::Vector2d d(2e-3, -1e-3);
+  ASSERT_TRUE(MeasureLandmark(kModel, l, d, pyramid, patch, Eigen::Matrix2d::Identity(), params, 1e9, &at));
+  Eigen::Vector2d u;
+  ASSERT_TRUE(ProjectLandmark(kModel, Perturbed(l, d), &u));
+  EXPECT_LT((at.uv - u).norm(), 1e-9);
+}
+
+// b(δμ) = Q₁ᵀ·I(u(δμ) + d_j): with unit Huber weights and the view
+// unchanged, Q₁ (from the template's gradients and the affine model) does
+// not move with δμ, so H = A·∂u/∂δμ must be b's derivative.  The template's
+// gradients are central differences of the pyramid and the finite
+// difference sees the bilinear slope: both are the image's derivative to
+// second order in its frequency (k ≤ 2π/20 per level-2 pixel here: k²/6 of
+// relative error, 1.6 %; measured: 2.0 %), hence the 3 % tolerance.
+TEST(PhotometricMeasurement, ReducedPatchJacobianIsAOfTheBearingPixelJacobian) {
+  const cv::Mat image = SmoothImage();
+  const PatchParams params;
+  const ImagePyramid pyramid(image, params.last_level + 1, params.first_level);
+  for (const Eigen::Vector2d& u0 : {Eigen::Vector2d(300.0, 232.0), Eigen::Vector2d(140.0, 400.0)}) {
+    const LandmarkState l = LandmarkAt(u0);
+    MultilevelPatch patch;
+    ASSERT_TRUE(ExtractPatch(pyramid, u0, params, &patch));
+    PhotometricMeasurement m;
+    ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector2d::Zero(), pyramid, patch, Eigen::Matrix2d::Identity(),
+                                params, 1e9, &m));
+    ASSERT_TRUE(m.lin.valid);
+    EXPECT_NEAR(m.lin.gain, 1.0, 1e-6);
+    EXPECT_LT(m.lin.b.norm(), 1e-3 * m.lin.A.norm()) << "the patch was cut here: no residual";
+    EXPECT_LT((m.H - m.lin.A * m.d_uv_d_mu).cwiseAbs().maxCoeff(), 1e-9 * m.H.norm());
+    ExpectJacobianMatchesFiniteDifference(
+        "db/d(delta mu)",
+        [&](const Eigen::VectorXd& d) {
+          PhotometricMeasurement p;
+          EXPECT_TRUE(MeasureLandmark(kModel, l, d, pyramid, patch, Eigen::Matrix2d::Identity(), params, 1e9, &p));
+          return Eigen::VectorXd(p.lin.b - m.lin.b);
+        },
+        m.H, 1e-4, 0.03);
+  }
+}
+
+}  // namespace
+}  // namespace murk::estimator
