@@ -23,6 +23,14 @@ std::array<CameraModel, kCameras> ModelsOf(const CameraRig& rig) {
   return {CameraModel(rig.visible.intrinsics), CameraModel(rig.thermal.intrinsics)};
 }
 
+// The rate and specific force held over (a.t, b.t]: the mean of its two samples.
+ImuSample Held(const ImuSample& a, const ImuSample& b) {
+  ImuSample held = b;
+  held.omega_B = 0.5 * (b.omega_B + a.omega_B);
+  held.f_B = 0.5 * (b.f_B + a.f_B);
+  return held;
+}
+
 }  // namespace
 
 double DOptimality(const Eigen::MatrixXd& covariance) {
@@ -72,7 +80,9 @@ void Ekf::Initialize(std::int64_t t_ns) {
   health_.Restart(t_ns);
   for (auto& cam : cams_) cam.last_active_ns = t_ns;
   init_samples_.clear();
+  output_stale_ = true;
 }
+
 
 void Ekf::AddImu(const ImuSample& sample) {
   if (!initialized_) {
@@ -81,22 +91,54 @@ void Ekf::AddImu(const ImuSample& sample) {
     last_sample_ = sample;
     return;
   }
-  // The rate and specific force over (t_prev, t]: the mean of its two samples.
-  ImuSample held = sample;
-  if (last_sample_) {
-    held.omega_B = 0.5 * (sample.omega_B + last_sample_->omega_B);
-    held.f_B = 0.5 * (sample.f_B + last_sample_->f_B);
+  const std::int64_t latest = imu_buffer_.empty() ? last_sample_->t_ns : imu_buffer_.back().t_ns;
+  if (sample.t_ns <= latest) return;
+  imu_buffer_.push_back(sample);
+  AdvanceCore(sample.t_ns - ToNanoseconds(params_.max_image_delay_s));
+  UpdateOutput();
+}
+
+void Ekf::AdvanceCore(std::int64_t t_ns) {
+  while (!imu_buffer_.empty() && imu_buffer_.front().t_ns <= t_ns) {
+    const ImuSample sample = imu_buffer_.front();
+    imu_buffer_.pop_front();
+    const ImuSample held = Held(*last_sample_, sample);
+    for (auto next = NextImage(); next != queue_.end() && ExposureNs(*next) <= sample.t_ns; next = NextImage()) {
+      PropagateTo(ExposureNs(*next), held);
+      ProcessImage(*next);
+      queue_.erase(next);
+    }
+    PropagateTo(sample.t_ns, held);
+    last_sample_ = sample;
+    // The output went through this interval as the core just did (or restarts).
+    if (output_steps_ > 0) --output_steps_; else output_stale_ = true;
   }
-  while (!queue_.empty()) {
-    const Image& front = queue_.front();
-    const std::int64_t t_exp = ExposureNs(front);
-    if (t_exp > sample.t_ns) break;
-    PropagateTo(t_exp, held);
-    ProcessImage(front);
-    queue_.pop_front();
+}
+
+std::deque<Image>::iterator Ekf::NextImage() {
+  return std::min_element(queue_.begin(), queue_.end(),
+                          [&](const Image& a, const Image& b) { return ExposureNs(a) < ExposureNs(b); });
+}
+
+void Ekf::UpdateOutput() {
+  if (output_stale_) {
+    output_.p_W = x_.p_W;
+    output_.v_W = x_.v_W;
+    output_.q_W_B = x_.q_W_B;
+    output_.b_a = x_.b_a;
+    output_.b_g = x_.b_g;
+    output_.cameras = x_.cameras;
+    output_steps_ = 0;
+    output_stale_ = false;
   }
-  PropagateTo(sample.t_ns, held);
-  last_sample_ = sample;
+  // Propagate, mean only and without landmarks (the robot's mean does not
+  // depend on them): the same steps the core will take.
+  for (; output_steps_ < imu_buffer_.size(); ++output_steps_) {
+    const ImuSample& prev = output_steps_ == 0 ? *last_sample_ : imu_buffer_[output_steps_ - 1];
+    const ImuSample& next = imu_buffer_[output_steps_];
+    const ImuSample held = Held(prev, next);
+    output_ = Propagate(output_, held.omega_B, held.f_B, ToSeconds(next.t_ns - prev.t_ns));
+  }
 }
 
 std::int64_t Ekf::ExposureNs(const Image& image) const {
@@ -113,6 +155,7 @@ void Ekf::AddImage(const Image& image) {
   }
   if (t_exp == t_ns_ && queue_.empty()) {
     ProcessImage(image);
+    UpdateOutput();
     return;
   }
   auto it = std::upper_bound(queue_.begin(), queue_.end(), t_exp,
@@ -128,19 +171,31 @@ void Ekf::PropagateTo(std::int64_t t_ns, const ImuSample& held) {
   t_ns_ = t_ns;
 }
 
-Odometry Ekf::Estimate() const {
+namespace {
+
+Odometry OdometryOf(std::int64_t t_ns, const FilterState& x, const std::optional<ImuSample>& sample,
+                    const Eigen::MatrixXd& P) {
   Odometry o;
-  o.t_ns = t_ns_;
-  o.p_W_B = x_.p_W;
-  o.q_W_B = x_.q_W_B;
-  o.v_W = x_.v_W;
-  if (last_sample_) o.omega_B = last_sample_->omega_B - x_.b_g;
-  o.pose_covariance.topLeftCorner<3, 3>() = P_.block<3, 3>(kP, kP);
-  o.pose_covariance.topRightCorner<3, 3>() = P_.block<3, 3>(kP, kTheta);
-  o.pose_covariance.bottomLeftCorner<3, 3>() = P_.block<3, 3>(kTheta, kP);
-  o.pose_covariance.bottomRightCorner<3, 3>() = P_.block<3, 3>(kTheta, kTheta);
-  o.velocity_covariance = P_.block<3, 3>(kV, kV);
+  o.t_ns = t_ns;
+  o.p_W_B = x.p_W;
+  o.q_W_B = x.q_W_B;
+  o.v_W = x.v_W;
+  if (sample) o.omega_B = sample->omega_B - x.b_g;
+  o.pose_covariance.topLeftCorner<3, 3>() = P.block<3, 3>(kP, kP);
+  o.pose_covariance.topRightCorner<3, 3>() = P.block<3, 3>(kP, kTheta);
+  o.pose_covariance.bottomLeftCorner<3, 3>() = P.block<3, 3>(kTheta, kP);
+  o.pose_covariance.bottomRightCorner<3, 3>() = P.block<3, 3>(kTheta, kTheta);
+  o.velocity_covariance = P.block<3, 3>(kV, kV);
   return o;
+}
+
+}  // namespace
+
+Odometry Ekf::CoreOdometry() const { return OdometryOf(t_ns_, x_, last_sample_, P_); }
+
+Odometry Ekf::Estimate() const {
+  if (!initialized_ || imu_buffer_.empty()) return CoreOdometry();
+  return OdometryOf(imu_buffer_.back().t_ns, output_, imu_buffer_.back(), P_);
 }
 
 void Ekf::DropCamera(int camera, std::int64_t t_ns, const std::string& why) {
@@ -210,7 +265,8 @@ void Ekf::ProcessImage(const Image& image) {
   if (!diverged_ || AllFinite(x_)) last_good_ = x_;
   for (const auto& l : x_.landmarks)
     if (l.active) ++report.active[static_cast<std::size_t>(l.camera)];
-  report.odometry = Estimate();
+  report.odometry = CoreOdometry();
+  output_stale_ = true;
   report.d_optimality = DOptimality(report.odometry.pose_covariance);
   report.update_ms = ThreadCpuMs() - cpu0;
   reports_.push_back(std::move(report));

@@ -3,9 +3,15 @@
 // handling).  docs/estimator.md gives the state, equations and parameters.
 //
 // Inputs in time order on the IMU clock: IMU samples and camera images of
-// either camera, asynchronously.  An image is queued and processed as soon
-// as the IMU has reached its exposure time (stamp − time offset); the filter
-// never waits for a camera.  Per image of camera c:
+// either camera, asynchronously; an image may arrive after IMU samples
+// later than its exposure.  The filter core (mean and covariance) lags:
+// it advances only to (latest IMU time − `max_image_delay_s`), through the
+// buffered IMU samples, and processes each queued image when it passes the
+// image's exposure time (stamp − the camera's time offset), in that order.
+// An image whose exposure the core has already passed is skipped.
+// Estimate() is the core's mean propagated (mean only) through the buffered
+// samples to the latest one: odometry at IMU rate, with the core's
+// covariance.  Per image of camera c:
 //   1. a frozen frame (flagged, or identical to the last) suspends c's updates;
 //   2. each of c's landmarks: iterated EKF on its QR-reduced photometric
 //      error (estimator/patch.h), Mahalanobis gate, patch rejection;
@@ -20,8 +26,8 @@
 // covariance operation), estimator/initialization.h (the static start),
 // estimator/photometric_update.h (the per-landmark IEKF),
 // estimator/feature_manager.h (insertion, removal, tracks) and
-// estimator/health_monitor.h (the divergence checks).  Ekf queues the
-// inputs and orchestrates.
+// estimator/health_monitor.h (the divergence checks).  Ekf buffers and
+// queues the inputs and orchestrates.
 #pragma once
 
 #include <Eigen/Core>
@@ -74,14 +80,22 @@ class Ekf {
       const EntropyMaskConfig& mask, const CornerParams& corners, const Eigen::Vector3d& start_p_W,
       double start_yaw_rad);
 
-  /// Propagates to the sample's time, processing any image that is due.
+  /// Buffers the sample (samples not later than the last are ignored) and
+  /// advances the core to (its time − max_image_delay_s), processing the
+  /// images it passes.
   void AddImu(const ImuSample& sample);
-  /// Queues an image (processed once the IMU covers its exposure time).
+  /// Queues an image, processed when the core reaches its exposure time;
+  /// skipped (and logged) if the core is already past it.
   void AddImage(const Image& image);
 
   bool initialized() const { return initialized_; }
-  /// The current estimate (valid once initialized).
+  /// The estimate at the latest IMU sample (valid once initialized): the
+  /// core's mean propagated through the buffered samples, the core's
+  /// covariance, ω_B = ω_m − b̂_g of the latest sample.
   Odometry Estimate() const;
+  /// The core's time (≤ the latest IMU sample's by up to max_image_delay_s
+  /// and one IMU interval); state() and covariance() are the core's.
+  std::int64_t core_t_ns() const { return t_ns_; }
   /// Reports and events since the last call.
   std::vector<FrameReport> TakeReports();
   std::vector<FilterEvent> TakeEvents();
@@ -107,7 +121,17 @@ class Ekf {
   /// The image's exposure time on the IMU clock: stamp − its camera's offset.
   std::int64_t ExposureNs(const Image& image) const;
   void Initialize(std::int64_t t_ns);
+  /// Moves the core through the buffered samples not later than t.
+  void AdvanceCore(std::int64_t t_ns);
+  /// The queued image with the earliest exposure time (the first of equals).
+  std::deque<Image>::iterator NextImage();
   void PropagateTo(std::int64_t t_ns, const ImuSample& sample);
+  /// Brings the output (Estimate) to the latest sample: from the core if
+  /// the core changed other than by a whole buffered interval, else only
+  /// through the samples it has not yet been propagated through.
+  void UpdateOutput();
+  /// The core's mean and covariance as odometry at its time.
+  Odometry CoreOdometry() const;
   void ProcessImage(const Image& image);
   void DropCamera(int camera, std::int64_t t_ns, const std::string& why);
   /// The health monitor's checks; a divergence resets the filter.
@@ -125,14 +149,18 @@ class Ekf {
 
   bool initialized_{false};
   std::vector<ImuSample> init_samples_;
-  std::int64_t t_ns_{0};
-  std::optional<ImuSample> last_sample_;
+  std::int64_t t_ns_{0};               // the core's time
+  std::optional<ImuSample> last_sample_;  // the last sample the core went through
+  std::deque<ImuSample> imu_buffer_;      // the samples after it, in time order
+  FilterState output_;                    // the robot part of the core, propagated ...
+  std::size_t output_steps_{0};           // ... through this many of imu_buffer_
+  bool output_stale_{true};               // the core changed: output_ restarts from it
   FilterState x_;
   FilterState last_good_;  // after the last frame with a finite state
   Eigen::MatrixXd P_;
   Transition transition_;  // of the last IMU step, kept so that its storage is reused
   Eigen::MatrixXd F_P_;    // PropagateCovariance's workspace
-  std::deque<Image> queue_;  // time order of exposure
+  std::deque<Image> queue_;  // time order of exposure (at insertion)
   std::vector<FrameReport> reports_;
   std::vector<FilterEvent> events_;
   int resets_{0};

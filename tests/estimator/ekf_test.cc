@@ -114,14 +114,39 @@ class WallCamera {
   std::mt19937_64 rng_{5};
 };
 
-struct FlightResult {
-  double final_error_m{0.0};
-  double nees_mean{0.0};
-  int tracked_min_after_start{1000};
-  bool diverged{false};
+struct FlightOptions {
+  bool thermal{false};
+  double duration_s{12.0};
+  double delivery_delay_s{0.0};  // an image reaches the filter this long after its exposure ...
+  double stamp_offset_s{0.0};    // ... stamped this late (the camera's true time offset)
+  std::function<void(EkfParams&, CameraRig&)> configure;     // before the filter is built
+  std::function<void(const Ekf&, const ImuSample&)> after_imu;  // after each AddImu
 };
 
-FlightResult Fly(std::uint64_t seed, double duration_s, bool thermal) {
+struct FlightResult {
+  double final_error_m{0.0};
+  double rms_error_m{0.0};  // of the reports after 2 s
+  double nees_mean{0.0};
+  int tracked_min_after_start{1000};
+  int frames{0};            // delivered to the filter
+  int skipped{0};           // logged as older than the filter
+  bool diverged{false};
+  std::vector<Odometry> reports;    // each processed frame's
+  std::vector<Odometry> estimates;  // Estimate() after each IMU sample, once initialised
+  std::vector<FilterEvent> events;
+  FilterState final_state;
+};
+
+FlightOptions Options(bool thermal, double duration_s, double delivery_delay_s = 0.0) {
+  FlightOptions o;
+  o.thermal = thermal;
+  o.duration_s = duration_s;
+  o.delivery_delay_s = delivery_delay_s;
+  return o;
+}
+
+FlightResult Fly(std::uint64_t seed, const FlightOptions& o) {
+  const bool thermal = o.thermal;
   CameraRig rig;
   const CameraIntrinsics k{320, 240, 250.0, 250.0, 159.5, 119.5, -0.05, 0.01, 0.0, 0.0};
   const CameraMount mount{{0.14, 0.03, -0.06}, {0.0, 0.15, 0.0}, 0.0};
@@ -133,6 +158,7 @@ FlightResult Fly(std::uint64_t seed, double duration_s, bool thermal) {
   ImuNoiseParams imu;
   EkfParams params;
   params.visible.intensity_sigma = 5.0;
+  if (o.configure) o.configure(params, rig);
   EntropyMaskConfig mask;
   mask.enabled = false;  // a uniform texture: every region alike (the mask picks above the mean)
   CornerParams corners;
@@ -141,33 +167,54 @@ FlightResult Fly(std::uint64_t seed, double duration_s, bool thermal) {
   WallCamera camera(k, mount, thermal);
   std::mt19937_64 rng(seed);
   FlightResult r;
-  double nees_sum = 0.0;
-  int nees_n = 0;
+  double nees_sum = 0.0, se_sum = 0.0;
+  int nees_n = 0, se_n = 0;
   int frame = 0;
-  for (int i = 0; i <= static_cast<int>(duration_s * 200); ++i) {
+  for (int i = 0; i <= static_cast<int>(o.duration_s * 200); ++i) {
     const double t = i / 200.0;
-    // Frames exposed up to this IMU tick arrive before it (any rate: 30 Hz
-    // frames fall between ticks and wait in the filter's queue).
-    while (frame / rate_hz <= t + 1e-12) ekf.AddImage(camera.Render(frame++ / rate_hz));
-    ekf.AddImu(ImuAt(t, rng, imu));
+    // Frames exposed up to this IMU tick (less the delivery delay) arrive
+    // before it (any rate: 30 Hz frames fall between ticks and wait in the
+    // filter's queue).
+    while (frame / rate_hz + o.delivery_delay_s <= t + 1e-12) {
+      const double t_exposure = frame++ / rate_hz;
+      Image im = camera.Render(t_exposure);
+      im.t_ns = ToNanoseconds(t_exposure + o.stamp_offset_s);
+      ekf.AddImage(im);
+      ++r.frames;
+    }
+    const ImuSample sample = ImuAt(t, rng, imu);
+    ekf.AddImu(sample);
+    if (o.after_imu) o.after_imu(ekf, sample);
+    if (ekf.initialized()) r.estimates.push_back(ekf.Estimate());
     for (const auto& rep : ekf.TakeReports()) {
       const double tr = ToSeconds(rep.odometry.t_ns);
       const Eigen::Vector3d e = rep.odometry.p_W_B - TrueAt(tr).p;
       nees_sum += e.dot(rep.odometry.pose_covariance.topLeftCorner<3, 3>().ldlt().solve(e));
       ++nees_n;
-      if (tr > 2.0) r.tracked_min_after_start = std::min(r.tracked_min_after_start, rep.tracked[thermal ? 1 : 0]);
+      if (tr > 2.0) {
+        r.tracked_min_after_start = std::min(r.tracked_min_after_start, rep.tracked[thermal ? 1 : 0]);
+        se_sum += e.squaredNorm();
+        ++se_n;
+      }
+      r.reports.push_back(rep.odometry);
+    }
+    for (auto& e : ekf.TakeEvents()) {
+      r.skipped += e.text.find("skipped") != std::string::npos;
+      r.events.push_back(std::move(e));
     }
   }
-  r.final_error_m = (ekf.Estimate().p_W_B - TrueAt(duration_s).p).norm();
+  r.final_error_m = (ekf.Estimate().p_W_B - TrueAt(ToSeconds(ekf.Estimate().t_ns)).p).norm();
+  r.rms_error_m = se_n ? std::sqrt(se_sum / se_n) : 0.0;
   r.nees_mean = nees_n ? nees_sum / nees_n : 0.0;
   r.diverged = ekf.diverged();
+  r.final_state = ekf.state();
   return r;
 }
 
 class EkfSyntheticWall : public ::testing::TestWithParam<bool> {};
 
 TEST_P(EkfSyntheticWall, TracksAFlightInFrontOfATexturedWall) {
-  const FlightResult r = Fly(1, 12.0, GetParam());
+  const FlightResult r = Fly(1, Options(GetParam(), 12.0));
   std::printf("%s: final error %.3f m, NEES %.2f, fewest tracked %d\n", GetParam() ? "thermal" : "visible",
               r.final_error_m, r.nees_mean, r.tracked_min_after_start);
   EXPECT_FALSE(r.diverged);
@@ -374,6 +421,98 @@ TEST(EkfDivergence, LandmarksThatNeverSurviveAreDivergenceNothingToSeeIsNot) {
     r.fill(m, cv::RNG::NORMAL, 12, 1.5);  // a dark, flat frame: noise only
   });
   EXPECT_EQ(Count(dark, "divergence"), 0);
+}
+
+}  // namespace
+}  // namespace murk::estimator
+
+namespace murk::estimator {
+namespace {
+
+// Late images: delivered 20 ms after their exposure, behind IMU samples
+// later than it.  The lagged core (max_image_delay_s 30 ms) uses every one;
+// a core at the IMU's time (lag 0) has passed every one and skips it.
+TEST(EkfLaggedCore, AnImageDelivered20MsAfterItsExposureIsUsedNotSkipped) {
+  FlightOptions late = Options(false, 6.0, 0.02);
+  const FlightResult r = Fly(1, late);
+  std::printf("20 ms late images, lag 30 ms: %d frames, %d reports, %d skipped, final error %.3f m\n", r.frames,
+              static_cast<int>(r.reports.size()), r.skipped, r.final_error_m);
+  EXPECT_EQ(r.skipped, 0);
+  // Every frame after the static start (1 s) is processed but the last ones
+  // the core has not reached yet (exposed in the last 30 ms).
+  EXPECT_GE(static_cast<int>(r.reports.size()), r.frames - 20 - 1);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_LT(r.final_error_m, 0.1);
+  EXPECT_GT(r.tracked_min_after_start, 10);
+
+  late.configure = [](EkfParams& p, CameraRig&) { p.max_image_delay_s = 0.0; };
+  const FlightResult unlagged = Fly(1, late);
+  EXPECT_GT(unlagged.skipped, 80) << "without the lag, late images are lost";
+  EXPECT_TRUE(unlagged.reports.empty());
+}
+
+// Estimate() at the latest IMU time t is the core (state() at core_t_ns())
+// propagated, mean only, through the samples after it, each interval with
+// the mean of its two samples: the same steps bit for bit.
+TEST(EkfLaggedCore, EstimateIsTheCorePropagatedToTheLatestSample) {
+  std::vector<ImuSample> samples;
+  int checked = 0;
+  FlightOptions o = Options(false, 4.0);
+  o.after_imu = [&](const Ekf& ekf, const ImuSample& s) {
+    samples.push_back(s);
+    if (!ekf.initialized() || samples.size() % 37 != 0) return;
+    const std::int64_t lag_ns = s.t_ns - ekf.core_t_ns();
+    EXPECT_LE(lag_ns, ToNanoseconds(0.03));
+    EXPECT_GT(lag_ns, ToNanoseconds(0.03 - 0.005));  // one IMU interval at most short of the lag
+    std::size_t i = samples.size() - 1;
+    while (samples[i].t_ns > ekf.core_t_ns()) --i;
+    ASSERT_EQ(samples[i].t_ns, ekf.core_t_ns()) << "the core stops on samples";
+    FilterState x = ekf.state();
+    for (; i + 1 < samples.size(); ++i) {
+      const ImuSample& a = samples[i];
+      const ImuSample& b = samples[i + 1];
+      x = Propagate(x, 0.5 * (b.omega_B + a.omega_B), 0.5 * (b.f_B + a.f_B), ToSeconds(b.t_ns - a.t_ns));
+    }
+    const Odometry e = ekf.Estimate();
+    EXPECT_EQ(e.t_ns, s.t_ns);
+    EXPECT_EQ((e.p_W_B - x.p_W).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((e.v_W - x.v_W).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((e.q_W_B.coeffs() - x.q_W_B.coeffs()).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((e.omega_B - (s.omega_B - x.b_g)).cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ((e.pose_covariance.topLeftCorner<3, 3>() - ekf.covariance().topLeftCorner<3, 3>()).norm(), 0.0);
+    ++checked;
+  };
+  Fly(2, o);
+  EXPECT_GT(checked, 15);
+}
+
+// Images on time: the lag changes when the core processes a frame, not
+// what it computes — every frame's report is bit for bit the unlagged
+// filter's — and Estimate() differs from the unlagged one only by the
+// updates of the frames exposed within the last 30 ms, which it has not
+// taken yet: at most one frame of 20 Hz, a correction of the order of the
+// position σ (a few mm here; measured 2.5 mm), bounded at 1 cm.
+TEST(EkfLaggedCore, WithImagesOnTimeTheLagOnlyDelaysTheUpdates) {
+  FlightOptions o = Options(false, 8.0);
+  const FlightResult lagged = Fly(3, o);
+  o.configure = [](EkfParams& p, CameraRig&) { p.max_image_delay_s = 0.0; };
+  const FlightResult unlagged = Fly(3, o);
+  ASSERT_GE(unlagged.reports.size(), lagged.reports.size());
+  EXPECT_LE(unlagged.reports.size() - lagged.reports.size(), 1u);
+  for (std::size_t i = 0; i < lagged.reports.size(); ++i) {
+    ASSERT_EQ(lagged.reports[i].t_ns, unlagged.reports[i].t_ns);
+    ASSERT_EQ((lagged.reports[i].p_W_B - unlagged.reports[i].p_W_B).norm(), 0.0) << "frame " << i;
+    ASSERT_EQ((lagged.reports[i].pose_covariance - unlagged.reports[i].pose_covariance).norm(), 0.0);
+  }
+  ASSERT_EQ(lagged.estimates.size(), unlagged.estimates.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < lagged.estimates.size(); ++i) {
+    EXPECT_EQ(lagged.estimates[i].t_ns, unlagged.estimates[i].t_ns);
+    worst = std::max(worst, (lagged.estimates[i].p_W_B - unlagged.estimates[i].p_W_B).norm());
+  }
+  std::printf("lagged against unlagged Estimate(): at most %.2f mm apart; final errors %.4f, %.4f m\n", 1e3 * worst,
+              lagged.final_error_m, unlagged.final_error_m);
+  EXPECT_LT(worst, 0.01);
 }
 
 }  // namespace
