@@ -19,7 +19,7 @@ cv::Mat MatOf(const Image& image) {
   return cv::Mat(image.height, image.width, type, const_cast<std::uint8_t*>(image.data.data()));
 }
 
-std::array<CameraModel, kCameras> ModelsOf(const CameraRig& rig) {
+std::array<CameraModel, kCameras> ModelsOf(const RigCalibration& rig) {
   return {CameraModel(rig.visible.intrinsics), CameraModel(rig.thermal.intrinsics)};
 }
 
@@ -274,12 +274,12 @@ void Ekf::ProcessImage(const Image& image) {
 }
 
 void Ekf::ReinitializeInAir(std::int64_t t_ns) {
-  for (int i = 0; i < params_.max_landmarks; ++i) RemoveLandmark(i);
-  ResetCovariance();
-  P_.block<3, 3>(kP, kP).diagonal().setConstant(0.3 * 0.3);
+  features_.RemoveAll(x_, P_);
+  ResetCovariance(params_, P_);
+  InflatePosition(0.3, P_);
   P_.block<3, 3>(kV, kV).diagonal().setConstant(0.3 * 0.3);
-  last_established_ns_ = t_ns;
-  inserted_since_established_ = 0;
+  health_.Restart(t_ns);
+  output_stale_ = true;
   Log(t_ns, "in-air re-initialisation: pose kept, landmarks dropped");
 }
 

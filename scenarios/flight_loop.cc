@@ -30,6 +30,8 @@ constexpr double kLandedSpeed_m_s = 0.1;
 // this share of its weight: it rests on whatever is under it.
 constexpr double kTouchdownHold_s = 0.5;
 constexpr double kTouchdownThrustShare = 0.85;
+// Closed loop: the thrust the motors spin up to on the ground, share of the weight.
+constexpr double kSpinUpThrustShare = 0.8;
 // A mission whose clock stands still this long after its end is over anyway.
 constexpr double kMaxPause_s = 120.0;
 
@@ -167,9 +169,12 @@ StepEvents FlightLoop::Step(bool await_frames) {
       if (before != SafetyMode::kLanding && d.mode == SafetyMode::kLanding) landing_start_ns_ = t_ns;
     }
     tick.mode = monitor_.mode();
-    // The mission's clock stands still while there is no estimate to fly on
-    // (the filter initialises on the ground) and while the monitor holds.
-    if (armed_ && (!have_state || tick.mode != SafetyMode::kNominal)) paused_ns_ += ToNanoseconds(dt);
+    // The mission's clock stands still while the monitor holds, and at the
+    // end of the ground idle if the filter is not up yet (the idle covers its
+    // static start, so only a filter that waits for a still IMU is late).
+    const double clock_s = ToSeconds(t_ns - paused_ns_);
+    if (armed_ && (tick.mode != SafetyMode::kNominal || (!have_state && clock_s >= p.mission.ground_idle_s)))
+      paused_ns_ += ToNanoseconds(dt);
     const double mission_s = ToSeconds(t_ns - paused_ns_);
     tick.reference = trajectory_->Sample(mission_s);
     if (!obstacles_.empty())
@@ -192,7 +197,15 @@ StepEvents FlightLoop::Step(bool await_frames) {
     if (armed_) {
       const double cpu_start_ms = ThreadCpuMs();
       if (!have_state) {
-        command_ = AttitudeThrustCommand{};  // idle on the ground until the filter is up
+        command_ = AttitudeThrustCommand{};  // motors off until the filter is up
+      } else if (feed_ && mission_s < p.mission.ground_idle_s) {
+        // On the ground, level, the thrust spun up to a share of the weight
+        // over the idle: a controller on an estimate that wanders by
+        // millimetres would rock the vehicle on its skids, and a thrust step
+        // from zero at take-off jolts the filter.
+        command_ = AttitudeThrustCommand{};
+        command_.thrust_N = kSpinUpThrustShare * scenario_.vehicle.mass_kg * kGravity_m_s2 *
+                            std::clamp(mission_s / p.mission.ground_idle_s, 0.0, 1.0);
       } else if (tick.mode == SafetyMode::kReinitializing) {
         command_ = controller::HoldCommand(tick.state, hold_z_m_, p.control.safety, scenario_.vehicle);
       } else if (tick.mode == SafetyMode::kLanding) {
