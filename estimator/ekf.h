@@ -106,6 +106,8 @@ class Ekf {
   std::vector<FilterEvent> TakeEvents();
 
   int inserted_total(int camera) const { return features_.inserted_total(camera); }
+  /// The entropy mask of camera c's latest processed frame (FeatureManager::MaskImage).
+  cv::Mat MaskImage(CameraId camera) const { return features_.MaskImage(IndexOf(camera)); }
   int resets() const { return resets_; }
   bool diverged() const { return diverged_; }
   const FilterState& state() const { return x_; }

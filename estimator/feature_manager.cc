@@ -22,7 +22,8 @@ int FeatureManager::Insert(int camera, const cv::Mat& image, const ImagePyramid&
   const CameraModel& model = models_[static_cast<std::size_t>(camera)];
   const EkfCameraParams& cam = CameraParamsOf(params_, camera);
   std::vector<CornerCandidate>& candidates = last_candidates_[static_cast<std::size_t>(camera)];
-  const EntropyMask mask = masks_[static_cast<std::size_t>(camera)].Update(image);  // every frame: the temporal window
+  EntropyMask& mask = last_masks_[static_cast<std::size_t>(camera)];
+  mask = masks_[static_cast<std::size_t>(camera)].Update(image);  // every frame: the temporal window
   std::vector<int> free_slots, own;
   std::vector<double> rhos;
   for (int i = 0; i < params_.max_landmarks; ++i) {
@@ -135,6 +136,13 @@ int FeatureManager::Established(const FilterState& x) const {
     established += x.landmarks[static_cast<std::size_t>(i)].active &&
                    tracks_[static_cast<std::size_t>(i)].updates >= params_.established_updates;
   return established;
+}
+
+cv::Mat FeatureManager::MaskImage(int camera) const {
+  const EntropyMask& mask = last_masks_[static_cast<std::size_t>(camera)];
+  if (mask.usable.empty()) return {};
+  const CameraIntrinsics& k = models_[static_cast<std::size_t>(camera)].intrinsics();
+  return mask.PixelMask(cv::Size(k.width, k.height));
 }
 
 }  // namespace murk::estimator

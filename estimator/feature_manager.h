@@ -61,12 +61,17 @@ class FeatureManager {
   /// Active landmarks with at least `established_updates` good updates.
   int Established(const FilterState& x) const;
   int inserted_total(int camera) const { return inserted_total_[static_cast<std::size_t>(camera)]; }
+  /// Camera c's entropy mask of its latest frame (EntropyMask::PixelMask at
+  /// the camera's size: 255 where features may be taken); empty before its
+  /// first frame.
+  cv::Mat MaskImage(int camera) const;
 
  private:
   EkfParams params_;
   std::array<CameraModel, kCameras> models_;
   CornerParams corners_;
   std::array<EntropyMaskTracker, kCameras> masks_;
+  std::array<EntropyMask, kCameras> last_masks_;
   std::array<std::vector<CornerCandidate>, kCameras> last_candidates_;
   std::vector<Track> tracks_;  // per slot
   std::array<int, kCameras> inserted_total_{};

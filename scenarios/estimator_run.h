@@ -65,6 +65,8 @@ class EstimatorRun {
   /// The position error of the latest processed frame against the truth, m
   /// (NaN before the first); safe to read from another thread.
   double latest_error_m() const { return latest_error_m_.load(std::memory_order_relaxed); }
+  /// The entropy mask of the camera's latest processed frame (empty before it).
+  cv::Mat MaskImage(CameraId camera) const { return ekf_.MaskImage(camera); }
   EstimatorMetrics Finish();
 
  private:

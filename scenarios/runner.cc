@@ -114,49 +114,70 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       "p_seen_x [m],p_seen_y [m],p_seen_z [m],mode\n",
       control_csv.get());
 
-  // Sample frames and the side-by-side video (visible | thermal view).
+  // Sample frames (with the filter's entropy masks) and the video: visible |
+  // thermal, the regions the mask excludes tinted red, and a line with the
+  // time, the estimate's error and the safety monitor's mode.
   const OutputParams& out_params = scenario.params.output;
   std::map<CameraId, std::int64_t> next_frame_ns;  // per camera
   if (out_params.frames_every_s > 0) fs::create_directories(partial / "frames");
   cv::VideoWriter video;
   cv::Size video_size;
-  cv::Mat last_thermal_view;
+  cv::Mat last_thermal_panel;
+  controller::SafetyMode last_mode = controller::SafetyMode::kNominal;
+  std::unique_ptr<EstimatorRun> estimator;
   auto write_media = [&](const sim::CameraFrame& f) {
     const cv::Mat view = sim::ViewOf(f.image);
-    if (f.image.camera == CameraId::kThermal) last_thermal_view = view;
+    // The filter's latest mask of this camera (its processing lags the
+    // delivery by estimator.ekf.max_image_delay_s: a frame or two older).
+    const cv::Mat mask = estimator ? estimator->MaskImage(f.image.camera) : cv::Mat();
     std::int64_t& next = next_frame_ns[f.image.camera];
     if (out_params.frames_every_s > 0 && f.exposure_ns >= next) {
       char name[64];  // named by the exposure: the scene at that time
       std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(f.image.camera), ToSeconds(f.exposure_ns));
       cv::imwrite((partial / "frames" / name).string(), view);
+      if (!mask.empty()) cv::imwrite((partial / "frames" / ("mask_" + std::string(name))).string(), mask);
       next += ToNanoseconds(out_params.frames_every_s);
     }
-    if (out_params.video && f.image.camera == CameraId::kVisible) {
-      cv::Mat panel;
-      const auto& thermal_k = scenario.params.sensors.thermal.intrinsics;
-      if (last_thermal_view.empty() && scenario.params.sensors.thermal.enabled)
-        last_thermal_view = cv::Mat::zeros(thermal_k.height, thermal_k.width, CV_8U);  // until its first frame
-      if (last_thermal_view.empty()) {
-        panel = view;
-      } else {
-        cv::Mat thermal;
-        cv::resize(last_thermal_view, thermal,
-                   cv::Size(last_thermal_view.cols * view.rows / last_thermal_view.rows, view.rows));
-        cv::hconcat(view, thermal, panel);
-      }
-      cv::Mat bgr;
-      cv::cvtColor(panel, bgr, cv::COLOR_GRAY2BGR);
-      if (!video.isOpened()) {
-        video_size = bgr.size();  // the first frame's (the thermal view may join later)
-        video.open((partial / "video.mp4").string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                   scenario.params.sensors.visible.rate_hz, video_size);
-      }
-      if (bgr.size() != video_size) cv::resize(cv::Mat(bgr), bgr, video_size);
-      video.write(bgr);
+    if (!out_params.video) return;
+    cv::Mat panel;
+    cv::cvtColor(view, panel, cv::COLOR_GRAY2BGR);
+    if (!mask.empty() && mask.size() == panel.size()) {
+      cv::Mat red(panel.size(), panel.type(), cv::Scalar(0, 0, 255)), tinted;
+      cv::addWeighted(panel, 0.65, red, 0.35, 0.0, tinted);
+      tinted.copyTo(panel, mask == 0);
     }
+    if (f.image.camera == CameraId::kThermal) {
+      last_thermal_panel = panel;
+      return;
+    }
+    const auto& thermal_k = scenario.params.sensors.thermal.intrinsics;
+    if (last_thermal_panel.empty() && scenario.params.sensors.thermal.enabled)
+      last_thermal_panel = cv::Mat::zeros(thermal_k.height, thermal_k.width, CV_8UC3);  // until its first frame
+    if (!last_thermal_panel.empty()) {
+      cv::Mat thermal;
+      cv::resize(last_thermal_panel, thermal,
+                 cv::Size(last_thermal_panel.cols * panel.rows / last_thermal_panel.rows, panel.rows));
+      cv::hconcat(panel, thermal, panel);
+    }
+    char text[128];
+    const double error_m = estimator ? estimator->latest_error_m() : std::nan("");
+    if (std::isfinite(error_m))
+      std::snprintf(text, sizeof text, "t %.2f s   estimate error %.3f m   %s", ToSeconds(f.exposure_ns), error_m,
+                    controller::ToString(last_mode));
+    else
+      std::snprintf(text, sizeof text, "t %.2f s", ToSeconds(f.exposure_ns));
+    cv::Mat strip(28, panel.cols, CV_8UC3, cv::Scalar(0, 0, 0));
+    cv::putText(strip, text, cv::Point(8, 20), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
+    cv::vconcat(panel, strip, panel);
+    if (!video.isOpened()) {
+      video_size = panel.size();  // the first frame's (the thermal view may join later)
+      video.open((partial / "video.mp4").string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
+                 scenario.params.sensors.visible.rate_hz, video_size);
+    }
+    if (panel.size() != video_size) cv::resize(cv::Mat(panel), panel, video_size);
+    video.write(panel);
   };
 
-  std::unique_ptr<EstimatorRun> estimator;
   const auto& sensors = scenario.params.sensors;
   if (scenario.params.estimator.ekf.enabled && scenario.params.HasCameras() &&
       (sensors.visible.enabled || sensors.thermal.enabled))
@@ -180,6 +201,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     ev.AwaitFrames();
     if (estimator) estimator->OnStep(ev);
     if (closed_loop) feed.Publish(ev.step, estimator->Snapshot());
+    if (ev.control) last_mode = ev.control->mode;
     for (const auto& frame : ev.frames) {
       const bool visible = frame.image.camera == CameraId::kVisible;
       (visible ? metrics.visible_frames : metrics.thermal_frames) += 1;

@@ -91,7 +91,7 @@ struct EstimatorParams {
 
 struct OutputParams {
   double frames_every_s{0.0};  // 0: no sample frames
-  bool video{false};           // video.mp4: visible | thermal side by side
+  bool video{true};            // video.mp4: visible | thermal with the masks and the estimate's error
 
   template <class V>
   void Visit(V& v) {
