@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 
 #include "estimator/initialization.h"
@@ -54,13 +55,16 @@ Ekf::Ekf(const EkfParams& params, const CameraRig& rig, const ImuNoiseParams& im
   noise_.extrinsic_translation_m_rts = params.extrinsic_translation_walk;
   noise_.bearing_rad_rts = params.bearing_walk;
   noise_.inverse_depth_rts = params.inverse_depth_walk;
+  for (int c = 0; c < kCameras; ++c)
+    noise_.time_offset_s_rts[static_cast<std::size_t>(c)] =
+        CameraParamsOf(params, c).estimate_time_offset ? params.time_offset_walk_s_rts : 0.0;
   auto setup = [&](int c, bool enabled, const CameraIntrinsics& k, const CameraMount& mount,
                    const EkfCameraParams& p) {
     CameraRuntime& cam = cams_[static_cast<std::size_t>(c)];
     cam.enabled = enabled;
     cam.model = CameraModel(k);
     cam.params = p;
-    cam.time_offset_s = mount.time_offset_s;
+    x_.cameras[static_cast<std::size_t>(c)].time_offset_s = mount.time_offset_s;  // the rig's belief
     const Eigen::Isometry3d T = mount.T_B_C();
     x_.cameras[static_cast<std::size_t>(c)].q_B_C = Eigen::Quaterniond(T.rotation()).normalized();
     x_.cameras[static_cast<std::size_t>(c)].p_B_C = T.translation();
@@ -79,6 +83,7 @@ void Ekf::Initialize(std::int64_t t_ns) {
   initialized_ = true;
   health_.Restart(t_ns);
   for (auto& cam : cams_) cam.last_active_ns = t_ns;
+  held_ = *last_sample_;
   init_samples_.clear();
   output_stale_ = true;
 }
@@ -103,6 +108,7 @@ void Ekf::AdvanceCore(std::int64_t t_ns) {
     const ImuSample sample = imu_buffer_.front();
     imu_buffer_.pop_front();
     const ImuSample held = Held(*last_sample_, sample);
+    held_ = held;
     for (auto next = NextImage(); next != queue_.end() && ExposureNs(*next) <= sample.t_ns; next = NextImage()) {
       PropagateTo(ExposureNs(*next), held);
       ProcessImage(*next);
@@ -142,7 +148,7 @@ void Ekf::UpdateOutput() {
 }
 
 std::int64_t Ekf::ExposureNs(const Image& image) const {
-  return image.t_ns - ToNanoseconds(cams_[static_cast<std::size_t>(IndexOf(image.camera))].time_offset_s);
+  return image.t_ns - ToNanoseconds(x_.cameras[static_cast<std::size_t>(IndexOf(image.camera))].time_offset_s);
 }
 
 void Ekf::AddImage(const Image& image) {
@@ -247,7 +253,8 @@ void Ekf::ProcessImage(const Image& image) {
     for (int i = 0; i < params_.max_landmarks; ++i) {
       const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];
       if (!l.active || l.camera != c) continue;
-      const UpdateOutcome outcome = UpdateLandmark(params_, cam.model, i, pyramid, features_.track(i).view, x_, P_);
+      const UpdateOutcome outcome =
+          UpdateLandmark(params_, cam.model, i, pyramid, features_.track(i).view, held_.omega_B - x_.b_g, x_, P_);
       features_.Record(i, outcome, x_, P_);
       if (outcome == UpdateOutcome::kUpdated)
         ++report.tracked[static_cast<std::size_t>(c)];
@@ -256,6 +263,7 @@ void Ekf::ProcessImage(const Image& image) {
     }
     report.inserted[static_cast<std::size_t>(c)] = features_.Insert(c, img, pyramid, x_, P_);
   }
+  cam.tracked_last = report.tracked[static_cast<std::size_t>(c)];
   for (int o = 0; o < kCameras; ++o) {
     CameraRuntime& other = cams_[static_cast<std::size_t>(o)];
     if (other.enabled && !other.dropped && ToSeconds(t_ns_ - other.last_active_ns) > other.params.max_inactive_s)
@@ -271,6 +279,33 @@ void Ekf::ProcessImage(const Image& image) {
   report.update_ms = ThreadCpuMs() - cpu0;
   reports_.push_back(std::move(report));
 }
+
+void Ekf::ReinitializeInAir(std::int64_t t_ns) {
+  if (!initialized_) return;
+  int dropped = 0;
+  for (const auto& l : x_.landmarks) dropped += l.active;
+  features_.RemoveAll(x_, P_);
+  InflateForReinitialization(params_, P_);
+  health_.Restart(t_ns_);
+  for (auto& cam : cams_) cam.last_active_ns = t_ns_;
+  ++reinitializations_;
+  output_stale_ = true;
+  UpdateOutput();
+  char text[200];
+  std::snprintf(text, sizeof text,
+                "in-air re-initialisation: pose and velocity kept (position sigma %.2f m), %d landmarks dropped",
+                position_sigma_m(), dropped);
+  Log(t_ns, text);
+}
+
+int Ekf::tracked_last() const {
+  int n = 0;
+  for (const auto& cam : cams_)
+    if (cam.enabled) n += cam.tracked_last;
+  return n;
+}
+
+double Ekf::position_sigma_m() const { return std::sqrt(P_.block<3, 3>(kP, kP).diagonal().maxCoeff()); }
 
 std::vector<FrameReport> Ekf::TakeReports() {
   std::vector<FrameReport> out;

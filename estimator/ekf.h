@@ -102,6 +102,23 @@ class Ekf {
 
   int inserted_total(int camera) const { return features_.inserted_total(camera); }
   int resets() const { return resets_; }
+  int reinitializations() const { return reinitializations_; }
+
+  /// In-air re-initialisation (a safety monitor's call, logged at t): the
+  /// pose (p, q) and the velocity are kept and their covariance inflated
+  /// (InflateForReinitialization: σ_p reinit_position_sigma_m, σ_v
+  /// reinit_velocity_sigma_m_s, yaw σ reinit_yaw_sigma_rad, the tilt's
+  /// kept); the biases, extrinsics and time offsets keep their estimates and
+  /// covariance (learnt in flight, and not what a lost track corrupts);
+  /// every landmark is dropped (the next frames re-seed them) and the
+  /// health monitor's and cameras' clocks restart.
+  void ReinitializeInAir(std::int64_t t_ns);
+
+  /// For a safety monitor: the landmarks updated by the latest processed
+  /// frame of each enabled camera, summed over the cameras.
+  int tracked_last() const;
+  /// √ of the largest diagonal entry of the core's position covariance, m.
+  double position_sigma_m() const;
   bool diverged() const { return diverged_; }
   const FilterState& state() const { return x_; }
   const Eigen::MatrixXd& covariance() const { return P_; }
@@ -111,14 +128,14 @@ class Ekf {
     bool enabled{false};
     CameraModel model{CameraIntrinsics{}};
     EkfCameraParams params;
-    double time_offset_s{0.0};
     std::vector<std::uint8_t> last_data;
     std::int64_t last_active_ns{0};
     bool suspended{false};
     bool dropped{false};
+    int tracked_last{0};  // landmarks its latest processed frame updated
   };
 
-  /// The image's exposure time on the IMU clock: stamp − its camera's offset.
+  /// The image's estimated exposure time on the IMU clock: stamp − t̂_d.
   std::int64_t ExposureNs(const Image& image) const;
   void Initialize(std::int64_t t_ns);
   /// Moves the core through the buffered samples not later than t.
@@ -151,6 +168,7 @@ class Ekf {
   std::vector<ImuSample> init_samples_;
   std::int64_t t_ns_{0};               // the core's time
   std::optional<ImuSample> last_sample_;  // the last sample the core went through
+  ImuSample held_;                        // the core's last interval's mean sample (the rate at a frame)
   std::deque<ImuSample> imu_buffer_;      // the samples after it, in time order
   FilterState output_;                    // the robot part of the core, propagated ...
   std::size_t output_steps_{0};           // ... through this many of imu_buffer_
@@ -164,6 +182,7 @@ class Ekf {
   std::vector<FrameReport> reports_;
   std::vector<FilterEvent> events_;
   int resets_{0};
+  int reinitializations_{0};
   bool diverged_{false};
 };
 

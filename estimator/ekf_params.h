@@ -21,6 +21,7 @@ struct EkfCameraParams {
   double min_feature_distance_px{24.0};
   double max_inactive_s{0.5};         // no usable frame for this long: drop the camera's landmarks
   bool estimate_extrinsics{true};
+  bool estimate_time_offset{true};    // t_d in the state (else fixed at the rig's time_offset_s)
 
   template <class V>
   void Visit(V& v) {
@@ -32,6 +33,7 @@ struct EkfCameraParams {
     v("min_feature_distance_px", min_feature_distance_px, NonNegative());
     v("max_inactive_s", max_inactive_s, Positive());
     v("estimate_extrinsics", estimate_extrinsics);
+    v("estimate_time_offset", estimate_time_offset);
   }
 };
 
@@ -61,6 +63,11 @@ struct EkfParams {
   double extrinsic_translation_sigma{0.005};
   double extrinsic_rotation_walk{1e-4};       // rad/√s
   double extrinsic_translation_walk{1e-4};    // m/√s
+  double time_offset_sigma_s{0.02};           // prior σ of each camera's time offset
+  double time_offset_walk_s_rts{1e-4};        // s/√s
+  double reinit_position_sigma_m{0.3};        // ReinitializeInAir: the inflated σ ...
+  double reinit_velocity_sigma_m_s{0.3};
+  double reinit_yaw_sigma_rad{0.05};
   double bearing_walk{1e-3};                  // rad/√s
   double inverse_depth_walk{1e-3};            // (1/m)/√s
   double max_speed_m_s{20.0};                 // divergence
@@ -106,6 +113,11 @@ struct EkfParams {
     v("extrinsic_translation_sigma", extrinsic_translation_sigma, NonNegative());
     v("extrinsic_rotation_walk", extrinsic_rotation_walk, NonNegative());
     v("extrinsic_translation_walk", extrinsic_translation_walk, NonNegative());
+    v("time_offset_sigma_s", time_offset_sigma_s, Positive());
+    v("time_offset_walk_s_rts", time_offset_walk_s_rts, NonNegative());
+    v("reinit_position_sigma_m", reinit_position_sigma_m, Positive());
+    v("reinit_velocity_sigma_m_s", reinit_velocity_sigma_m_s, Positive());
+    v("reinit_yaw_sigma_rad", reinit_yaw_sigma_rad, Positive());
     v("bearing_walk", bearing_walk, NonNegative());
     v("inverse_depth_walk", inverse_depth_walk, NonNegative());
     v("max_speed_m_s", max_speed_m_s, Positive());

@@ -36,6 +36,7 @@ FilterState BoxPlus(const FilterState& x, const Eigen::VectorXd& dx) {
     const int k = CameraIndex(c);
     y.cameras[c].q_B_C = (ExpQ(dx.segment<3>(k)) * x.cameras[c].q_B_C).normalized();
     y.cameras[c].p_B_C += dx.segment<3>(k + 3);
+    y.cameras[c].time_offset_s += dx(k + kTimeOffset);
   }
   for (std::size_t i = 0; i < x.landmarks.size(); ++i) {
     LandmarkState& l = y.landmarks[i];
@@ -58,6 +59,7 @@ Eigen::VectorXd BoxMinus(const FilterState& a, const FilterState& b) {
     const int k = CameraIndex(c);
     d.segment<3>(k) = LogQ(a.cameras[c].q_B_C * b.cameras[c].q_B_C.conjugate());
     d.segment<3>(k + 3) = a.cameras[c].p_B_C - b.cameras[c].p_B_C;
+    d(k + kTimeOffset) = a.cameras[c].time_offset_s - b.cameras[c].time_offset_s;
   }
   for (std::size_t i = 0; i < b.landmarks.size(); ++i) {
     if (!b.landmarks[i].active) continue;

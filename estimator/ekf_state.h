@@ -1,7 +1,8 @@
 // The filter's state and its error-state layout (docs/estimator.md).
 //
 // Robot: p (B in W), v (velocity of B in W), q = q_W_B (Hamilton), b_a, b_g;
-// per camera c: q_B_C and p_B_C (extrinsics).  Landmarks, robocentric in
+// per camera c: q_B_C and p_B_C (extrinsics) and t_d, its time offset
+// (stamp − true exposure, s).  Landmarks, robocentric in
 // their owner camera: a unit bearing μ = R(q_μ)·e_z and an inverse depth ρ
 // (the point is p_C = μ/ρ).
 //
@@ -11,10 +12,11 @@
 //   δθ      [6, 9)    R_W_B = Exp(δθ)·R̂_W_B            (world-frame error)
 //   δb_a    [9, 12)   b_a = b̂_a + δb_a
 //   δb_g    [12, 15)  b_g = b̂_g + δb_g
-//   camera c (c = 0 visible, 1 thermal), at 15 + 6c:
+//   camera c (c = 0 visible, 1 thermal), at 15 + 7c:
 //     δφ_c  [+0, +3)  R_B_C = Exp(δφ_c)·R̂_B_C           (body-frame error)
 //     δt_c  [+3, +6)  p_B_C = p̂_B_C + δt_c
-//   landmark i at 27 + 3i:
+//     δt_d  [+6]      t_d = t̂_d + δt_d                   (time offset, s)
+//   landmark i at 29 + 3i:
 //     δμ    [+0, +2)  q_μ = Exp(N(q̂_μ)·δμ)·q̂_μ,  N(q_μ) = R(q_μ)·[e_x e_y]
 //     δρ    [+2]      ρ = ρ̂ + δρ
 // The pool has a fixed number of slots; a free slot keeps zero covariance.
@@ -32,15 +34,18 @@ namespace murk::estimator {
 constexpr int kCameras = kCameraCount;  // indexed by IndexOf(CameraId)
 constexpr int kP = 0, kV = 3, kTheta = 6, kBa = 9, kBg = 12;
 constexpr int kRobotDim = 15;
-constexpr int kCameraDim = 6;
-constexpr int kLandmarkStart = kRobotDim + kCameras * kCameraDim;  // 27
+constexpr int kCameraDim = 7;
+constexpr int kTimeOffset = 6;  // δt_d within a camera's block
+constexpr int kLandmarkStart = kRobotDim + kCameras * kCameraDim;  // 29
 constexpr int kLandmarkDim = 3;
 inline constexpr int CameraIndex(int c) { return kRobotDim + kCameraDim * c; }
+inline constexpr int TimeOffsetIndex(int c) { return CameraIndex(c) + kTimeOffset; }
 inline constexpr int LandmarkIndex(int i) { return kLandmarkStart + kLandmarkDim * i; }
 
 struct Extrinsics {
   Eigen::Quaterniond q_B_C{Eigen::Quaterniond::Identity()};
   Eigen::Vector3d p_B_C{Eigen::Vector3d::Zero()};
+  double time_offset_s{0.0};  // t_d: stamp − true exposure time
 };
 
 struct LandmarkState {

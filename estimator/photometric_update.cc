@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "estimator/propagation.h"
 #include "estimator/so3.h"
 #include "estimator/state_helper.h"
 
@@ -44,19 +45,33 @@ bool PatchWarp(const CameraModel& model, const Eigen::Vector3d& p_C, const Eigen
   return warp->allFinite();
 }
 
-bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eigen::Vector2d& delta_mu,
-                     const ImagePyramid& pyramid, const MultilevelPatch& patch, const Eigen::Matrix2d& warp,
-                     const PatchParams& params, double huber_k, PhotometricMeasurement* m) {
+Eigen::Vector2d PixelVelocity(const CameraModel& model, const LandmarkState& l, const Eigen::Vector3d& omega_C,
+                              const Eigen::Vector3d& v_C) {
+  const Eigen::Vector3d mu = l.bearing();
+  Eigen::Vector2d uv;
+  Eigen::Matrix<double, 2, 3> J;
+  model.Project(mu, &uv, &J);
+  return J * (-omega_C.cross(mu) - l.rho * v_C);
+}
+
+bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eigen::Vector3d& delta,
+                     const Eigen::Vector2d& pixel_velocity, const ImagePyramid& pyramid, const MultilevelPatch& patch,
+                     const Eigen::Matrix2d& warp, const PatchParams& params, double huber_k,
+                     PhotometricMeasurement* m) {
   LandmarkState li = l;
-  li.q_mu = ExpQ(l.Tangent() * delta_mu) * l.q_mu;
-  if (!ProjectLandmark(model, li, &m->uv, &m->d_uv_d_mu)) return false;
+  li.q_mu = ExpQ(l.Tangent() * delta.head<2>()) * l.q_mu;
+  Eigen::Matrix2d d_uv_d_mu;
+  if (!ProjectLandmark(model, li, &m->uv, &d_uv_d_mu)) return false;
+  m->uv -= pixel_velocity * delta(2);
+  m->d_uv << d_uv_d_mu, -pixel_velocity;
   m->lin = LinearizePatch(pyramid, patch, m->uv, warp, params, huber_k);
-  if (m->lin.valid) m->H = m->lin.A * m->d_uv_d_mu;
+  if (m->lin.valid) m->H = m->lin.A * m->d_uv;
   return true;
 }
 
 UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, int slot, const ImagePyramid& pyramid,
-                             const PatchView& view, FilterState& x, Eigen::MatrixXd& P) {
+                             const PatchView& view, const Eigen::Vector3d& omega_B, FilterState& x,
+                             Eigen::MatrixXd& P) {
   const LandmarkState& l = x.landmarks[static_cast<std::size_t>(slot)];
   const EkfCameraParams& cam = CameraParamsOf(params, l.camera);
   const int k = LandmarkIndex(slot);
@@ -72,24 +87,34 @@ UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, 
   if (!PatchWarp(model, l.bearing() / std::max(l.rho, 1e-3), R_C0_C, p_C0_C, &warp) ||
       !(std::abs(warp.determinant()) >= 1.0 / kMaxWarpAreaRatio && std::abs(warp.determinant()) <= kMaxWarpAreaRatio))
     return UpdateOutcome::kRejected;
-  const Eigen::Matrix2d P_mm = P.block<2, 2>(k, k);
+  // (δμ, δt_d): the bearing's two coordinates and the camera's time offset.
+  const int td = TimeOffsetIndex(l.camera);
+  Eigen::Matrix3d P_dd;
+  P_dd.topLeftCorner<2, 2>() = P.block<2, 2>(k, k);
+  P_dd.topRightCorner<2, 1>() = P.block<2, 1>(k, td);
+  P_dd.bottomLeftCorner<1, 2>() = P.block<1, 2>(td, k);
+  P_dd(2, 2) = P(td, td);
+  const CameraMotion motion = CameraMotionOf(x, l.camera, omega_B);
+  const Eigen::Vector2d u_dot = PixelVelocity(model, l, motion.omega_C, motion.v_C);
   const double nominal_var = cam.intensity_sigma * cam.intensity_sigma;
-  Eigen::Vector2d delta = Eigen::Vector2d::Zero(), r = Eigen::Vector2d::Zero();
-  Eigen::Matrix2d H = Eigen::Matrix2d::Zero(), S = Eigen::Matrix2d::Identity();
+  Eigen::Vector3d delta = Eigen::Vector3d::Zero();
+  Eigen::Vector2d r = Eigen::Vector2d::Zero();
+  Eigen::Matrix<double, 2, 3> H = Eigen::Matrix<double, 2, 3>::Zero();
+  Eigen::Matrix2d S = Eigen::Matrix2d::Identity();
   PhotometricMeasurement m;
   for (int it = 0; it < params.max_iterations; ++it) {
-    // The iterate μ_i = μ̂ ⊞ δ_i; δ lives in μ̂'s tangent (N).
-    if (!MeasureLandmark(model, l, delta, pyramid, view.patch, warp, params.patch, cam.huber_k, &m))
+    // The iterate μ_i = μ̂ ⊞ δμ_i (δμ in μ̂'s tangent N), t_d = t̂_d + δt_d,i.
+    if (!MeasureLandmark(model, l, delta, u_dot, pyramid, view.patch, warp, params.patch, cam.huber_k, &m))
       return UpdateOutcome::kLeftImage;
     if (!m.lin.valid) break;
     H = m.H;
     // The patch's own misfit, where it exceeds σ_I: model error that
     // grows with the patch's contrast (interpolation across a hot edge).
     const double var = std::max(nominal_var, m.lin.residual_variance);
-    S = H * P_mm * H.transpose() + var * Eigen::Matrix2d::Identity();
+    S = H * P_dd * H.transpose() + var * Eigen::Matrix2d::Identity();
     r = -m.lin.b + H * delta;
-    const Eigen::Vector2d next = P_mm * H.transpose() * S.ldlt().solve(r);
-    const double step_px = (m.d_uv_d_mu * (next - delta)).norm();
+    const Eigen::Vector3d next = P_dd * H.transpose() * S.ldlt().solve(r);
+    const double step_px = (m.d_uv * (next - delta)).norm();
     delta = next;
     if (step_px < params.iteration_tolerance_px) break;
   }
@@ -99,7 +124,8 @@ UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, 
                      lin.mean_abs_residual <= std::max(cam.max_mean_abs_residual,
                                                        cam.max_relative_residual * view.patch.contrast);
   if (!gated) return UpdateOutcome::kRejected;
-  const Eigen::Matrix<double, Eigen::Dynamic, 2> P_Ht = P.middleCols<2>(k) * H.transpose();
+  const Eigen::Matrix<double, Eigen::Dynamic, 2> P_Ht =
+      P.middleCols<2>(k) * H.leftCols<2>().transpose() + P.col(td) * H.col(2).transpose();
   EkfUpdate(x, P, P_Ht, S, r);
   return UpdateOutcome::kUpdated;
 }

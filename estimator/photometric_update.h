@@ -1,17 +1,25 @@
 // The photometric update of one landmark (ROVIO's direct update): an
 // iterated EKF on the QR-reduced patch error of estimator/patch.h.
 //
-// Measurement model.  The landmark's pixel in its camera is u = π(μ), with
-// μ = R(q_μ)·e_z its bearing, and on the bearing error δμ (ekf_state.h)
-//   ∂u/∂δμ = ∂π/∂p(μ)·(−[μ]×·N),   N = R(q_μ)·[e_x e_y].
-// The patch's reduced equation at u (patch.h) is A·Δu ≈ −b, so the 2-D
+// Measurement model.  The image is processed at t̂ = stamp − t̂_d, t̂_d the
+// camera's estimated time offset; the true exposure is earlier by δt_d.
+// The landmark's pixel at t̂ is π(μ), μ = R(q_μ)·e_z its bearing; as the
+// point moves, ṗ_C = −ω_C × p_C − v_C (propagation.h: ω_C, v_C the
+// camera's rate and velocity in C), and π is homogeneous of degree 0, so
+//   u̇ = ∂π/∂p(μ)·(−ω_C × μ − ρ·v_C)
+// and the predicted pixel is
+//   u = u(t̂ − δt_d) ≈ π(μ) − u̇·δt_d.
+// On the landmark's bearing error δμ (ekf_state.h) and on δt_d
+//   ∂u/∂δμ = ∂π/∂p(μ)·(−[μ]×·N),   N = R(q_μ)·[e_x e_y],   ∂u/∂δt_d = −u̇
+// (u̇'s own dependence on the state times δt_d is second order).  The
+// patch's reduced equation at u (patch.h) is A·Δu ≈ −b, so the 2-D
 // measurement b has the Jacobian
-//   H = A·∂u/∂δμ
-// on the landmark's two bearing coordinates and zero elsewhere.
+//   H = A·[∂u/∂δμ, ∂u/∂δt_d]
+// on (δμ, δt_d) and zero elsewhere.
 //
-// Iterated EKF (P_μμ the bearing's 2×2 covariance, σ² = max(σ_I², σ̂²)):
-//   S = H·P_μμ·Hᵀ + σ²·I,   r = −b(μ̂ ⊞ δ_i) + H·δ_i,   δ_{i+1} = P_μμ·Hᵀ·S⁻¹·r
-// until the pixel step |∂u/∂δμ·(δ_{i+1} − δ_i)| is below
+// Iterated EKF on δ = (δμ, δt_d) (P_δδ their 3×3 covariance, σ² = max(σ_I², σ̂²)):
+//   S = H·P_δδ·Hᵀ + σ²·I,   r = −b(δ_i) + H·δ_i,   δ_{i+1} = P_δδ·Hᵀ·S⁻¹·r
+// until the pixel step |∂u/∂δ·(δ_{i+1} − δ_i)| is below
 // `iteration_tolerance_px`; then the gates (Mahalanobis r·S⁻¹·r, the mean
 // absolute residual, the gain α) and K = P·Hᵀ·S⁻¹ on the whole state.
 #pragma once
@@ -51,19 +59,26 @@ struct PatchView {
   Eigen::Vector3d p_W_C0{Eigen::Vector3d::Zero()};
 };
 
-/// The measurement of landmark `l` at the iterate μ̂ ⊞ δμ (q_μ ← Exp(N·δμ)·q̂_μ):
-/// its pixel u, ∂u/∂δμ (at the iterate), the patch's reduced equation at u
-/// and H = A·∂u/∂δμ.
+/// The pixel velocity of a landmark, u̇ = ∂π/∂p(μ)·(−ω_C × μ − ρ·v_C), with
+/// ω_C, v_C its camera's rate and velocity in C (CameraMotionOf).
+Eigen::Vector2d PixelVelocity(const CameraModel& model, const LandmarkState& l, const Eigen::Vector3d& omega_C,
+                              const Eigen::Vector3d& v_C);
+
+/// The measurement of landmark `l` at the iterate δ = (δμ, δt_d)
+/// (q_μ ← Exp(N·δμ)·q̂_μ): its pixel u = π(μ_i) − u̇·δt_d, ∂u/∂δ =
+/// [∂π/∂δμ (at the iterate), −u̇], the patch's reduced equation at u and
+/// H = A·∂u/∂δ.
 struct PhotometricMeasurement {
   Eigen::Vector2d uv{Eigen::Vector2d::Zero()};
-  Eigen::Matrix2d d_uv_d_mu{Eigen::Matrix2d::Zero()};
+  Eigen::Matrix<double, 2, 3> d_uv{Eigen::Matrix<double, 2, 3>::Zero()};
   PhotometricLinearization lin;
-  Eigen::Matrix2d H{Eigen::Matrix2d::Zero()};
+  Eigen::Matrix<double, 2, 3> H{Eigen::Matrix<double, 2, 3>::Zero()};
 };
 /// False when the iterate does not project into the image (H is then not set).
-bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eigen::Vector2d& delta_mu,
-                     const ImagePyramid& pyramid, const MultilevelPatch& patch, const Eigen::Matrix2d& warp,
-                     const PatchParams& params, double huber_k, PhotometricMeasurement* m);
+bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eigen::Vector3d& delta,
+                     const Eigen::Vector2d& pixel_velocity, const ImagePyramid& pyramid, const MultilevelPatch& patch,
+                     const Eigen::Matrix2d& warp, const PatchParams& params, double huber_k,
+                     PhotometricMeasurement* m);
 
 enum class UpdateOutcome {
   kUpdated,    // the state took the update
@@ -71,8 +86,11 @@ enum class UpdateOutcome {
   kLeftImage,  // an iterate left the image: nothing changed, the landmark should go
 };
 
-/// One landmark's iterated update from `pyramid` of its camera (x.landmarks[slot].camera).
+/// One landmark's iterated update from `pyramid` of its camera
+/// (x.landmarks[slot].camera); `omega_B` is the body rate ω_m − b̂_g at the
+/// image's time.
 UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, int slot, const ImagePyramid& pyramid,
-                             const PatchView& view, FilterState& x, Eigen::MatrixXd& P);
+                             const PatchView& view, const Eigen::Vector3d& omega_B, FilterState& x,
+                             Eigen::MatrixXd& P);
 
 }  // namespace murk::estimator

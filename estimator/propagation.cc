@@ -68,7 +68,18 @@ FilterState Propagate(const FilterState& x, const Eigen::Vector3d& omega_m, cons
   y.q_W_B = (x.q_W_B * ExpQ(w * dt)).normalized();
 
   std::array<CameraMotion, kCameras> motion;
-  for (int c = 0; c < kCameras; ++c) motion[c] = CameraMotionOf(x, c, w);
+  // Landmarks move with the camera's mid-interval velocity, v + ½(R·a + g)·dt,
+  // as the position does (the start's velocity lags them by dt/2, which a
+  // time-offset estimate reads as 2.5 ms at 200 Hz); its error adds
+  // ∂v_mid/∂δθ = −½[R·a]×·dt and ∂v_mid/∂δb_a = −½R·dt through v_C.
+  FilterState x_mid = x;
+  x_mid.v_W = x.v_W + 0.5 * acc * dt;
+  for (int c = 0; c < kCameras; ++c) {
+    motion[c] = CameraMotionOf(x_mid, c, w);
+    const Eigen::Matrix3d R_C_W = x.cameras[c].q_B_C.toRotationMatrix().transpose() * R.transpose();
+    motion[c].d_v_C.block<3, 3>(0, kTheta) -= 0.5 * dt * R_C_W * Skew(R * a);
+    motion[c].d_v_C.block<3, 3>(0, kBa) -= 0.5 * dt * R_C_W * R;
+  }
   if (t) {
     t->dt = dt;
     t->F_robot.setIdentity();
@@ -83,7 +94,7 @@ FilterState Propagate(const FilterState& x, const Eigen::Vector3d& omega_m, cons
     t->G_theta_gyro = d_theta_bg;
     t->G_v_accel = -R * dt;
     t->G_p_accel = -0.5 * R * dt * dt;
-    t->F_landmark_robot.assign(x.landmarks.size(), Matrix3x27::Zero());
+    t->F_landmark_robot.assign(x.landmarks.size(), Matrix3xRobot::Zero());
     t->F_landmark.assign(x.landmarks.size(), Eigen::Matrix3d::Identity());
   }
   for (std::size_t i = 0; i < x.landmarks.size(); ++i) {
@@ -126,12 +137,12 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
     if (!x.landmarks[i].active) A.middleRows<3>(LandmarkIndex(static_cast<int>(i))).setZero();
   for (int i : active) {
     const int k = LandmarkIndex(i), n = k + 3;
-    // F_landmark_robot is non-zero on δv, δθ (adjacent), δb_g and the owner
-    // camera's δφ, δt only.
-    const Matrix3x27& G = t.F_landmark_robot[i];
+    // F_landmark_robot is non-zero on δv, δθ, δb_a (adjacent), δb_g and the
+    // owner camera's δφ, δt only.
+    const Matrix3xRobot& G = t.F_landmark_robot[i];
     const int c = CameraIndex(x.landmarks[static_cast<std::size_t>(i)].camera);
     auto A_k = A.block<3, Eigen::Dynamic>(k, 0, 3, n);
-    A_k.noalias() = G.middleCols<6>(kV) * P.block<6, Eigen::Dynamic>(kV, 0, 6, n);
+    A_k.noalias() = G.middleCols<9>(kV) * P.block<9, Eigen::Dynamic>(kV, 0, 9, n);
     A_k.noalias() += G.middleCols<3>(kBg) * P.block<3, Eigen::Dynamic>(kBg, 0, 3, n);
     A_k.noalias() += G.middleCols<6>(c) * P.block<6, Eigen::Dynamic>(c, 0, 6, n);
     A_k.noalias() += t.F_landmark[i] * P.block<3, Eigen::Dynamic>(k, 0, 3, n);
@@ -142,10 +153,10 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
     if (!x.landmarks[i].active) P.middleCols<3>(LandmarkIndex(static_cast<int>(i))).setZero();
   for (int i : active) {  // ascending: the rows above k are final when mirrored
     const int k = LandmarkIndex(i), m = D - k;
-    const Matrix3x27& G = t.F_landmark_robot[i];
+    const Matrix3xRobot& G = t.F_landmark_robot[i];
     const int c = CameraIndex(x.landmarks[static_cast<std::size_t>(i)].camera);
     auto P_k = P.block<Eigen::Dynamic, 3>(k, k, m, 3);
-    P_k.noalias() = A.block<Eigen::Dynamic, 6>(k, kV, m, 6) * G.middleCols<6>(kV).transpose();
+    P_k.noalias() = A.block<Eigen::Dynamic, 9>(k, kV, m, 9) * G.middleCols<9>(kV).transpose();
     P_k.noalias() += A.block<Eigen::Dynamic, 3>(k, kBg, m, 3) * G.middleCols<3>(kBg).transpose();
     P_k.noalias() += A.block<Eigen::Dynamic, 6>(k, c, m, 6) * G.middleCols<6>(c).transpose();
     P_k.noalias() += A.block<Eigen::Dynamic, 3>(k, k, m, 3) * t.F_landmark[i].transpose();
@@ -157,27 +168,31 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
   const ImuNoiseParams& imu = noise.imu;
   const double qg = imu.gyro_noise_density_rad_s_rthz * imu.gyro_noise_density_rad_s_rthz / dt;
   const double qa = imu.accel_noise_density_m_s2_rthz * imu.accel_noise_density_m_s2_rthz / dt;
-  P.block<3, 3>(kV, kV) += qa * t.G_v_accel * t.G_v_accel.transpose();
-  P.block<3, 3>(kP, kP) += qa * t.G_p_accel * t.G_p_accel.transpose();
-  P.block<3, 3>(kP, kV) += qa * t.G_p_accel * t.G_v_accel.transpose();
-  P.block<3, 3>(kV, kP) += qa * t.G_v_accel * t.G_p_accel.transpose();
-  // Gyro noise moves the attitude and every landmark: G_l = ∂l'/∂δb_g.
-  // The (a, b) block and its mirror get one product, so P stays symmetric.
-  std::vector<int> rows = {kTheta};
-  std::vector<Eigen::Matrix3d> G = {t.G_theta_gyro};
-  for (int i : active) {
-    rows.push_back(LandmarkIndex(i));
-    G.push_back(t.F_landmark_robot[i].block<3, 3>(0, kBg));
-  }
-  for (std::size_t a = 0; a < rows.size(); ++a) {
-    const Eigen::Matrix3d qG_a = qg * G[a];
-    P.block<3, 3>(rows[a], rows[a]).noalias() += qG_a * G[a].transpose();
-    for (std::size_t b = a + 1; b < rows.size(); ++b) {
-      const Eigen::Matrix3d Q_ab = qG_a * G[b].transpose();
-      P.block<3, 3>(rows[a], rows[b]) += Q_ab;
-      P.block<3, 3>(rows[b], rows[a]) += Q_ab.transpose();
+  // Gyro noise moves the attitude and every landmark (G_l = ∂l'/∂δb_g),
+  // accelerometer noise the position, the velocity and every landmark
+  // (G_l = ∂l'/∂δb_a).  The (a, b) block and its mirror get one product, so
+  // P stays symmetric.
+  auto add_white = [&](double q, const std::vector<int>& rows, const std::vector<Eigen::Matrix3d>& G) {
+    for (std::size_t a = 0; a < rows.size(); ++a) {
+      const Eigen::Matrix3d qG_a = q * G[a];
+      P.block<3, 3>(rows[a], rows[a]).noalias() += qG_a * G[a].transpose();
+      for (std::size_t b = a + 1; b < rows.size(); ++b) {
+        const Eigen::Matrix3d Q_ab = qG_a * G[b].transpose();
+        P.block<3, 3>(rows[a], rows[b]) += Q_ab;
+        P.block<3, 3>(rows[b], rows[a]) += Q_ab.transpose();
+      }
     }
+  };
+  std::vector<int> rows_g = {kTheta}, rows_a = {kP, kV};
+  std::vector<Eigen::Matrix3d> G_g = {t.G_theta_gyro}, G_a = {t.G_p_accel, t.G_v_accel};
+  for (int i : active) {
+    rows_g.push_back(LandmarkIndex(i));
+    rows_a.push_back(LandmarkIndex(i));
+    G_g.push_back(t.F_landmark_robot[i].block<3, 3>(0, kBg));
+    G_a.push_back(t.F_landmark_robot[i].block<3, 3>(0, kBa));
   }
+  add_white(qg, rows_g, G_g);
+  add_white(qa, rows_a, G_a);
   const double wa = imu.accel_random_walk_m_s3_rthz, wg = imu.gyro_random_walk_rad_s2_rthz;
   P.block<3, 3>(kBa, kBa).diagonal().array() += wa * wa * dt;
   P.block<3, 3>(kBg, kBg).diagonal().array() += wg * wg * dt;
@@ -189,6 +204,8 @@ void PropagateCovariance(Eigen::MatrixXd& P, const FilterState& x, const Transit
     P.block<3, 3>(k + 3, k + 3).diagonal().array() +=
         noise.extrinsic_translation_m_rts * noise.extrinsic_translation_m_rts * dt;
   }
+  for (int c = 0; c < kCameras; ++c)
+    P(TimeOffsetIndex(c), TimeOffsetIndex(c)) += noise.time_offset_s_rts[c] * noise.time_offset_s_rts[c] * dt;
   for (int i : active) {
     const int k = LandmarkIndex(i);
     P(k, k) += noise.bearing_rad_rts * noise.bearing_rad_rts * dt;

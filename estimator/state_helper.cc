@@ -1,5 +1,6 @@
 #include "estimator/state_helper.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "models/messages.h"
@@ -19,6 +20,9 @@ void ResetCovariance(const EkfParams& params, Eigen::MatrixXd& P) {
     diag(CameraIndex(c), params.extrinsic_rotation_sigma);
     diag(CameraIndex(c) + 3, params.extrinsic_translation_sigma);
   }
+  for (int c = 0; c < kCameras; ++c)
+    if (CameraParamsOf(params, c).estimate_time_offset)
+      P(TimeOffsetIndex(c), TimeOffsetIndex(c)) = params.time_offset_sigma_s * params.time_offset_sigma_s;
 }
 
 void SetStaticTiltAndBiasCovariance(const EkfParams& params, const ImuNoiseParams& imu,
@@ -73,6 +77,20 @@ void EkfUpdate(FilterState& x, Eigen::MatrixXd& P, const Eigen::Matrix<double, E
 
 void InflatePosition(double sigma_m, Eigen::MatrixXd& P) {
   P.block<3, 3>(kP, kP).diagonal().setConstant(sigma_m * sigma_m);
+}
+
+void InflateForReinitialization(const EkfParams& params, Eigen::MatrixXd& P) {
+  auto inflate = [&](int k, double sigma) {
+    const double var = std::max(P(k, k), sigma * sigma);
+    P.row(k).setZero();
+    P.col(k).setZero();
+    P(k, k) = var;
+  };
+  for (int i = 0; i < 3; ++i) {
+    inflate(kP + i, params.reinit_position_sigma_m);
+    inflate(kV + i, params.reinit_velocity_sigma_m_s);
+  }
+  inflate(kTheta + 2, params.reinit_yaw_sigma_rad);
 }
 
 // Each pair of mirrored entries gets the same sum (a + b = b + a).

@@ -17,7 +17,7 @@ namespace murk::estimator {
 
 /// The prior after a start or a reset: P = diag(0 (δp), σ_v², σ_tilt², σ_tilt²,
 /// σ_yaw², σ_ba², σ_bg², per camera σ_φ², σ_t² if its extrinsics are
-/// estimated, else 0, landmarks 0).  Position is the caller's (0 at take-off:
+/// estimated, else 0, and σ_td² if its time offset is, else 0, landmarks 0).  Position is the caller's (0 at take-off:
 /// the world frame is the take-off pose).
 void ResetCovariance(const EkfParams& params, Eigen::MatrixXd& P);
 
@@ -56,6 +56,15 @@ void EkfUpdate(FilterState& x, Eigen::MatrixXd& P, const Eigen::Matrix<double, E
 /// Sets the position block's variances to σ² (after a divergence: the pose
 /// is kept but no longer believed).
 void InflatePosition(double sigma_m, Eigen::MatrixXd& P);
+
+/// In-air re-initialisation: position, velocity and yaw lose what the
+/// filter knew of them.  Their rows and columns are cleared (no
+/// correlation left) and their variances set to max(current, σ²) with
+/// σ = reinit_position_sigma_m, reinit_velocity_sigma_m_s,
+/// reinit_yaw_sigma_rad; the tilt, the biases, the extrinsics and time
+/// offsets keep their covariance (the remaining principal block, so P
+/// stays positive semi-definite).
+void InflateForReinitialization(const EkfParams& params, Eigen::MatrixXd& P);
 
 /// P ← ½(P + Pᵀ) in place, bit for bit what the expression with a temporary gives.
 void Symmetrize(Eigen::MatrixXd& P);

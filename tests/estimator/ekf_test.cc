@@ -25,9 +25,10 @@ struct Pose {
   Eigen::Matrix3d R;
 };
 
-// A smooth flight that starts after 1 s at rest: sinusoids in position and attitude.
-Pose TrueAt(double t) {
-  const double s = std::max(0.0, t - 1.0);
+// A smooth flight that starts after 1 s at rest: sinusoids in position and
+// attitude, their frequencies scaled by `agility`.
+Pose TrueAt(double t, double agility = 1.0) {
+  const double s = agility * std::max(0.0, t - 1.0);
   Pose x;
   x.p = Eigen::Vector3d(0.0, 0.0, 1.0) +
         Eigen::Vector3d(0.4 * (1 - std::cos(0.8 * s)), 0.6 * (1 - std::cos(0.6 * s)), 0.3 * (1 - std::cos(1.1 * s)));
@@ -38,9 +39,9 @@ Pose TrueAt(double t) {
   return x;
 }
 
-ImuSample ImuAt(double t, std::mt19937_64& rng, const ImuNoiseParams& noise) {
+ImuSample ImuAt(double t, std::mt19937_64& rng, const ImuNoiseParams& noise, double agility = 1.0) {
   const double h = 1e-4;
-  const Pose a = TrueAt(t - h), b = TrueAt(t), c = TrueAt(t + h);
+  const Pose a = TrueAt(t - h, agility), b = TrueAt(t, agility), c = TrueAt(t + h, agility);
   ImuSample m;
   m.t_ns = ToNanoseconds(t);
   m.omega_B = LogQ(Eigen::Quaterniond(a.R.transpose() * c.R)) / (2 * h);
@@ -68,8 +69,8 @@ class WallCamera {
     cv::GaussianBlur(noise, texture_, cv::Size(0, 0), 2.5);
     cv::normalize(texture_, texture_, 20.0, 235.0, cv::NORM_MINMAX);
   }
-  Image Render(double t) {
-    const Pose x = TrueAt(t);
+  Image Render(double t, double agility = 1.0) {
+    const Pose x = TrueAt(t, agility);
     const Eigen::Matrix3d R_W_C = x.R * T_B_C_.linear();
     const Eigen::Vector3d o = x.p + x.R * T_B_C_.translation();
     const auto& k = model_.intrinsics();
@@ -119,8 +120,9 @@ struct FlightOptions {
   double duration_s{12.0};
   double delivery_delay_s{0.0};  // an image reaches the filter this long after its exposure ...
   double stamp_offset_s{0.0};    // ... stamped this late (the camera's true time offset)
+  double agility{1.0};           // TrueAt's frequency scale
   std::function<void(EkfParams&, CameraRig&)> configure;     // before the filter is built
-  std::function<void(const Ekf&, const ImuSample&)> after_imu;  // after each AddImu
+  std::function<void(Ekf&, const ImuSample&)> after_imu;  // after each AddImu
 };
 
 struct FlightResult {
@@ -135,6 +137,7 @@ struct FlightResult {
   std::vector<Odometry> estimates;  // Estimate() after each IMU sample, once initialised
   std::vector<FilterEvent> events;
   FilterState final_state;
+  Eigen::MatrixXd final_covariance;
 };
 
 FlightOptions Options(bool thermal, double duration_s, double delivery_delay_s = 0.0) {
@@ -177,18 +180,18 @@ FlightResult Fly(std::uint64_t seed, const FlightOptions& o) {
     // filter's queue).
     while (frame / rate_hz + o.delivery_delay_s <= t + 1e-12) {
       const double t_exposure = frame++ / rate_hz;
-      Image im = camera.Render(t_exposure);
+      Image im = camera.Render(t_exposure, o.agility);
       im.t_ns = ToNanoseconds(t_exposure + o.stamp_offset_s);
       ekf.AddImage(im);
       ++r.frames;
     }
-    const ImuSample sample = ImuAt(t, rng, imu);
+    const ImuSample sample = ImuAt(t, rng, imu, o.agility);
     ekf.AddImu(sample);
     if (o.after_imu) o.after_imu(ekf, sample);
     if (ekf.initialized()) r.estimates.push_back(ekf.Estimate());
     for (const auto& rep : ekf.TakeReports()) {
       const double tr = ToSeconds(rep.odometry.t_ns);
-      const Eigen::Vector3d e = rep.odometry.p_W_B - TrueAt(tr).p;
+      const Eigen::Vector3d e = rep.odometry.p_W_B - TrueAt(tr, o.agility).p;
       nees_sum += e.dot(rep.odometry.pose_covariance.topLeftCorner<3, 3>().ldlt().solve(e));
       ++nees_n;
       if (tr > 2.0) {
@@ -203,11 +206,12 @@ FlightResult Fly(std::uint64_t seed, const FlightOptions& o) {
       r.events.push_back(std::move(e));
     }
   }
-  r.final_error_m = (ekf.Estimate().p_W_B - TrueAt(ToSeconds(ekf.Estimate().t_ns)).p).norm();
+  r.final_error_m = (ekf.Estimate().p_W_B - TrueAt(ToSeconds(ekf.Estimate().t_ns), o.agility).p).norm();
   r.rms_error_m = se_n ? std::sqrt(se_sum / se_n) : 0.0;
   r.nees_mean = nees_n ? nees_sum / nees_n : 0.0;
   r.diverged = ekf.diverged();
   r.final_state = ekf.state();
+  r.final_covariance = ekf.covariance();
   return r;
 }
 
@@ -493,9 +497,16 @@ TEST(EkfLaggedCore, EstimateIsTheCorePropagatedToTheLatestSample) {
 // taken yet: at most one frame of 20 Hz, a correction of the order of the
 // position σ (a few mm here; measured 2.5 mm), bounded at 1 cm.
 TEST(EkfLaggedCore, WithImagesOnTimeTheLagOnlyDelaysTheUpdates) {
+  // The time offset fixed in both: with it estimated, this gentle flight
+  // lets t̂_d wander by a few ms, and lag 0 would skip every frame whose
+  // estimated exposure falls behind the core.
   FlightOptions o = Options(false, 8.0);
+  o.configure = [](EkfParams& p, CameraRig&) { p.visible.estimate_time_offset = false; };
   const FlightResult lagged = Fly(3, o);
-  o.configure = [](EkfParams& p, CameraRig&) { p.max_image_delay_s = 0.0; };
+  o.configure = [](EkfParams& p, CameraRig&) {
+    p.visible.estimate_time_offset = false;
+    p.max_image_delay_s = 0.0;
+  };
   const FlightResult unlagged = Fly(3, o);
   ASSERT_GE(unlagged.reports.size(), lagged.reports.size());
   EXPECT_LE(unlagged.reports.size() - lagged.reports.size(), 1u);
@@ -513,6 +524,91 @@ TEST(EkfLaggedCore, WithImagesOnTimeTheLagOnlyDelaysTheUpdates) {
   std::printf("lagged against unlagged Estimate(): at most %.2f mm apart; final errors %.4f, %.4f m\n", 1e3 * worst,
               lagged.final_error_m, unlagged.final_error_m);
   EXPECT_LT(worst, 0.01);
+}
+
+}  // namespace
+}  // namespace murk::estimator
+
+namespace murk::estimator {
+namespace {
+
+// The visible camera's images are stamped 15 ms after their exposure (and
+// delivered then); the rig says 0.  The filter estimates the offset from
+// the landmarks' pixel velocity and must end within 2 ms of 15 ms, and
+// track about as well as a filter told the true offset.  The wall flight at
+// three times its frequencies: its gentle 1× motion observes the offset
+// only weakly.
+TEST(EkfTimeOffset, AFifteenMillisecondOffsetIsEstimatedFromABeliefOfZero) {
+  FlightOptions o = Options(false, 12.0, 0.015);
+  o.stamp_offset_s = 0.015;
+  o.agility = 3.0;
+  std::vector<std::pair<double, double>> trace;  // (t, t̂_d)
+  o.after_imu = [&](Ekf& ekf, const ImuSample& s) {
+    if (ekf.initialized() && s.t_ns % ToNanoseconds(2.0) == 0)
+      trace.emplace_back(ToSeconds(s.t_ns), ekf.state().cameras[0].time_offset_s);
+  };
+  const FlightResult estimated = Fly(1, o);
+  o.after_imu = nullptr;
+  o.configure = [](EkfParams&, CameraRig& rig) { rig.visible.mount.time_offset_s = 0.015; };
+  const FlightResult known = Fly(1, o);
+  o.configure = [](EkfParams& p, CameraRig&) { p.visible.estimate_time_offset = false; };
+  const FlightResult ignored = Fly(1, o);
+  const double t_d = estimated.final_state.cameras[0].time_offset_s;
+  std::printf("time offset estimate (believed 0, true 15 ms):");
+  for (const auto& [t, v] : trace) std::printf(" %.0f s %.2f ms,", t, 1e3 * v);
+  std::printf("\nfinal %.2f ± %.2f ms (told 15 ms: %.2f ms); RMS position error after 2 s: estimated %.4f m, known %.4f m, "
+              "ignored (fixed at 0) %.4f m; final error %.4f, %.4f, %.4f m\n",
+              1e3 * t_d, 1e3 * std::sqrt(estimated.final_covariance(TimeOffsetIndex(0), TimeOffsetIndex(0))), 1e3 * known.final_state.cameras[0].time_offset_s, estimated.rms_error_m, known.rms_error_m, ignored.rms_error_m, estimated.final_error_m,
+              known.final_error_m, ignored.final_error_m);
+  EXPECT_NEAR(t_d, 0.015, 0.002);
+  EXPECT_FALSE(estimated.diverged);
+  EXPECT_EQ(estimated.skipped, 0);
+  // The offset's transient costs at most a few mm of RMS over the flight.
+  EXPECT_LT(estimated.rms_error_m, 1.5 * known.rms_error_m + 0.005);
+  EXPECT_LT(estimated.final_error_m, 0.05);
+}
+
+// In-air re-initialisation: pose and velocity kept, landmarks gone, the
+// covariance inflated; the next frames re-seed landmarks and the filter
+// tracks again.
+TEST(EkfReinitialization, KeepsThePoseDropsTheLandmarksAndTracksAgain) {
+  bool done = false;
+  Odometry before, after;
+  int active_after = -1, tracked_at_end = 0;
+  double sigma_after = 0.0, sigma_at_end = 0.0;
+  FlightOptions o = Options(false, 8.0);
+  o.after_imu = [&](Ekf& ekf, const ImuSample& s) {
+    if (!done && s.t_ns == ToNanoseconds(5.0)) {
+      before = ekf.Estimate();
+      ekf.ReinitializeInAir(s.t_ns);
+      after = ekf.Estimate();
+      active_after = 0;
+      for (const auto& l : ekf.state().landmarks) active_after += l.active;
+      sigma_after = ekf.position_sigma_m();
+      done = true;
+    }
+    tracked_at_end = ekf.tracked_last();
+    sigma_at_end = ekf.position_sigma_m();
+  };
+  const FlightResult r = Fly(4, o);
+  ASSERT_TRUE(done);
+  EXPECT_EQ((after.p_W_B - before.p_W_B).norm(), 0.0);
+  EXPECT_EQ((after.v_W - before.v_W).norm(), 0.0);
+  EXPECT_EQ(after.q_W_B.angularDistance(before.q_W_B), 0.0);
+  EXPECT_EQ(active_after, 0);
+  EXPECT_NEAR(sigma_after, 0.3, 1e-12);
+  EXPECT_NEAR(std::sqrt(after.velocity_covariance(0, 0)), 0.3, 1e-12);
+  int logged = 0;
+  for (const auto& e : r.events) logged += e.text.rfind("in-air re-initialisation: ", 0) == 0;
+  EXPECT_EQ(logged, 1);
+  std::printf("re-initialised at 5 s: %d landmarks tracked at 8 s, position sigma %.3f m, final error %.3f m\n",
+              tracked_at_end, sigma_at_end, r.final_error_m);
+  EXPECT_GT(tracked_at_end, 10);
+  // Position is not observable by robocentric landmarks: its σ stays near
+  // the inflated 0.3 m and grows only slowly.
+  EXPECT_LT(sigma_at_end, 0.35);
+  EXPECT_FALSE(r.diverged);
+  EXPECT_LT(r.final_error_m, 0.1);
 }
 
 }  // namespace

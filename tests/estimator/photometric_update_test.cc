@@ -1,12 +1,14 @@
 // The photometric update's measurement Jacobian: the landmark's pixel
-// u = π(μ̂ ⊞ δμ) on its bearing error δμ, and H = A·∂u/∂δμ, the Jacobian of
-// the patch's reduced measurement b, both against finite differences.
+// u = π(μ̂ ⊞ δμ) − u̇·δt_d on its bearing error δμ and on the camera's time
+// offset error δt_d, and H = A·∂u/∂(δμ, δt_d), the Jacobian of the patch's
+// reduced measurement b, all against finite differences.
 #include "estimator/photometric_update.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "estimator/propagation.h"
 #include "estimator/so3.h"
 #include "jacobian_check.h"
 
@@ -54,8 +56,8 @@ TEST(PhotometricMeasurement, PixelJacobianOnTheBearingErrorMatchesFiniteDifferen
   MultilevelPatch patch;
   ASSERT_TRUE(ExtractPatch(pyramid, {300.0, 232.0}, params, &patch));
   PhotometricMeasurement m;
-  ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector2d::Zero(), pyramid, patch, Eigen::Matrix2d::Identity(), params,
-                              1e9, &m));
+  ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero(), pyramid, patch,
+                              Eigen::Matrix2d::Identity(), params, 1e9, &m));
   ExpectJacobianMatchesFiniteDifference(
       "du/d(delta mu)",
       [&](const Eigen::VectorXd& d) {
@@ -63,19 +65,52 @@ TEST(PhotometricMeasurement, PixelJacobianOnTheBearingErrorMatchesFiniteDifferen
         EXPECT_TRUE(ProjectLandmark(kModel, Perturbed(l, d), &u));
         return Eigen::VectorXd(u - m.uv);
       },
-      m.d_uv_d_mu, 1e-7, 1e-5);
+      m.d_uv.leftCols<2>(), 1e-7, 1e-5);
   // The iterate's own pixel: μ̂ ⊞ δμ through MeasureLandmark is the same map.
   PhotometricMeasurement at;
-  const Eigen::Vector2d d(2e-3, -1e-3);
-  ASSERT_TRUE(MeasureLandmark(kModel, l, d, pyramid, patch, Eigen::Matrix2d::Identity(), params, 1e9, &at));
+  const Eigen::Vector3d d(2e-3, -1e-3, 0.0);
+  ASSERT_TRUE(MeasureLandmark(kModel, l, d, Eigen::Vector2d::Zero(), pyramid, patch, Eigen::Matrix2d::Identity(),
+                              params, 1e9, &at));
   Eigen::Vector2d u;
   ASSERT_TRUE(ProjectLandmark(kModel, Perturbed(l, d), &u));
   EXPECT_LT((at.uv - u).norm(), 1e-9);
 }
 
-// b(δμ) = Q₁ᵀ·I(u(δμ) + d_j): with unit Huber weights and the view
+// The time offset: the true exposure is δt_d before t̂, where the landmark
+// was where propagating it by −δt_d puts it, so ∂u/∂δt_d = −u̇ must be the
+// derivative of π(PropagateLandmark(l, ω_C, v_C, −δt_d)).
+TEST(PhotometricMeasurement, TimeOffsetColumnIsMinusThePixelVelocityOfThePropagatedLandmark) {
+  LandmarkState l = LandmarkAt({300.0, 232.0});
+  const Eigen::Vector3d omega_C(0.4, -0.7, 0.25), v_C(0.9, -0.3, 1.2);
+  for (const double rho : {0.0, 0.4, 2.0}) {
+    l.rho = rho;
+    const Eigen::Vector2d u_dot = PixelVelocity(kModel, l, omega_C, v_C);
+    Eigen::Vector2d u0;
+    ASSERT_TRUE(ProjectLandmark(kModel, l, &u0));
+    ExpectJacobianMatchesFiniteDifference(
+        "du/d(delta t_d) at rho " + std::to_string(rho),
+        [&](const Eigen::VectorXd& d) {
+          Eigen::Vector2d u;
+          EXPECT_TRUE(ProjectLandmark(kModel, PropagateLandmark(l, omega_C, v_C, -d(0)).next, &u));
+          return Eigen::VectorXd(u - u0);
+        },
+        Eigen::MatrixXd(-u_dot), 1e-6, 1e-6);
+    // MeasureLandmark's pixel and column are π(μ) − u̇·δt_d and −u̇.
+    const cv::Mat image = SmoothImage();
+    const ImagePyramid pyramid(image, 3, 1);
+    MultilevelPatch patch;
+    ASSERT_TRUE(ExtractPatch(pyramid, u0, PatchParams{}, &patch));
+    PhotometricMeasurement m;
+    ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d(0.0, 0.0, 0.01), u_dot, pyramid, patch,
+                                Eigen::Matrix2d::Identity(), PatchParams{}, 1e9, &m));
+    EXPECT_LT((m.uv - (u0 - 0.01 * u_dot)).norm(), 1e-9);
+    EXPECT_LT((m.d_uv.col(2) + u_dot).norm(), 1e-12);
+  }
+}
+
+// b(δ) = Q₁ᵀ·I(u(δ) + d_j), δ = (δμ, δt_d): with unit Huber weights and the view
 // unchanged, Q₁ (from the template's gradients and the affine model) does
-// not move with δμ, so H = A·∂u/∂δμ must be b's derivative.  The template's
+// not move with δ, so H = A·∂u/∂δ must be b's derivative.  The template's
 // gradients are central differences of the pyramid and the finite
 // difference sees the bilinear slope: both are the image's derivative to
 // second order in its frequency (k ≤ 2π/20 per level-2 pixel here: k²/6 of
@@ -88,21 +123,28 @@ TEST(PhotometricMeasurement, ReducedPatchJacobianIsAOfTheBearingPixelJacobian) {
     const LandmarkState l = LandmarkAt(u0);
     MultilevelPatch patch;
     ASSERT_TRUE(ExtractPatch(pyramid, u0, params, &patch));
+    // A pixel velocity of ≈ 60 px/s: δt_d moves the pixel as δμ does.
+    const Eigen::Vector2d u_dot(45.0, -38.0);
     PhotometricMeasurement m;
-    ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector2d::Zero(), pyramid, patch, Eigen::Matrix2d::Identity(),
-                                params, 1e9, &m));
+    ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d::Zero(), u_dot, pyramid, patch,
+                                Eigen::Matrix2d::Identity(), params, 1e9, &m));
     ASSERT_TRUE(m.lin.valid);
     EXPECT_NEAR(m.lin.gain, 1.0, 1e-6);
     EXPECT_LT(m.lin.b.norm(), 1e-3 * m.lin.A.norm()) << "the patch was cut here: no residual";
-    EXPECT_LT((m.H - m.lin.A * m.d_uv_d_mu).cwiseAbs().maxCoeff(), 1e-9 * m.H.norm());
+    EXPECT_LT((m.H - m.lin.A * m.d_uv).cwiseAbs().maxCoeff(), 1e-9 * m.H.norm());
+    // δt_d scaled to ms so that its column is of the bearing's size.
+    Eigen::MatrixXd H = m.H;
+    H.col(2) *= 1e-3;
     ExpectJacobianMatchesFiniteDifference(
-        "db/d(delta mu)",
+        "db/d(delta mu, delta t_d [ms])",
         [&](const Eigen::VectorXd& d) {
           PhotometricMeasurement p;
-          EXPECT_TRUE(MeasureLandmark(kModel, l, d, pyramid, patch, Eigen::Matrix2d::Identity(), params, 1e9, &p));
+          const Eigen::Vector3d delta(d(0), d(1), 1e-3 * d(2));
+          EXPECT_TRUE(MeasureLandmark(kModel, l, delta, u_dot, pyramid, patch, Eigen::Matrix2d::Identity(), params,
+                                      1e9, &p));
           return Eigen::VectorXd(p.lin.b - m.lin.b);
         },
-        m.H, 1e-4, 0.03);
+        H, 1e-4, 0.03);
   }
 }
 

@@ -79,6 +79,8 @@ TEST_P(PropagationJacobian, NoiseInputsMatchFiniteDifferences) {
   Eigen::MatrixXd Ga = Eigen::MatrixXd::Zero(x.dim(), 3);
   Ga.block<3, 3>(kP, 0) = -t.G_p_accel;
   Ga.block<3, 3>(kV, 0) = -t.G_v_accel;
+  // ... and moves the landmarks through the mid-interval velocity, as −δb_a.
+  for (int i : {0, 2}) Ga.block<3, 3>(LandmarkIndex(i), 0) = -t.F_landmark_robot[static_cast<std::size_t>(i)].block<3, 3>(0, kBa);
   ExpectJacobianMatchesFiniteDifference(
       "accel noise", [&](const Eigen::VectorXd& n) { return BoxMinus(Propagate(x, kOmega, kForce + n, dt), y); }, Ga);
 }
