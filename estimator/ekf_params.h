@@ -21,7 +21,8 @@ struct EkfCameraParams {
   double min_feature_distance_px{24.0};
   double max_inactive_s{0.5};         // no usable frame for this long: drop the camera's landmarks
   bool estimate_extrinsics{true};
-  bool estimate_time_offset{true};    // t_d in the state (else fixed at the rig's time_offset_s)
+  bool estimate_time_offset{false};   // t_d in the state (else fixed at the rig's time_offset_s); off by
+                                      // default: on the mine flights it raised NEES 2.2 -> 7.7
 
   template <class V>
   void Visit(V& v) {

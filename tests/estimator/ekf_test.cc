@@ -542,6 +542,7 @@ TEST(EkfTimeOffset, AFifteenMillisecondOffsetIsEstimatedFromABeliefOfZero) {
   FlightOptions o = Options(false, 12.0, 0.015);
   o.stamp_offset_s = 0.015;
   o.agility = 3.0;
+  o.configure = [](EkfParams& p, CameraRig&) { p.visible.estimate_time_offset = true; };
   std::vector<std::pair<double, double>> trace;  // (t, t̂_d)
   o.after_imu = [&](Ekf& ekf, const ImuSample& s) {
     if (ekf.initialized() && s.t_ns % ToNanoseconds(2.0) == 0)
@@ -549,7 +550,10 @@ TEST(EkfTimeOffset, AFifteenMillisecondOffsetIsEstimatedFromABeliefOfZero) {
   };
   const FlightResult estimated = Fly(1, o);
   o.after_imu = nullptr;
-  o.configure = [](EkfParams&, CameraRig& rig) { rig.visible.mount.time_offset_s = 0.015; };
+  o.configure = [](EkfParams& p, CameraRig& rig) {
+    p.visible.estimate_time_offset = true;
+    rig.visible.mount.time_offset_s = 0.015;
+  };
   const FlightResult known = Fly(1, o);
   o.configure = [](EkfParams& p, CameraRig&) { p.visible.estimate_time_offset = false; };
   const FlightResult ignored = Fly(1, o);
