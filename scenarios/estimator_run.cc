@@ -36,6 +36,10 @@ nlohmann::ordered_json EstimatorMetrics::ToJson() const {
           {"estimator_ms_p99", estimator_ms_p99},
           {"diverged", diverged},
           {"resets", resets},
+          {"time_offset_error_ms_visible", time_offset_error_ms_visible},
+          {"time_offset_error_ms_thermal", time_offset_error_ms_thermal},
+          {"extrinsic_rotation_error_deg_visible", extrinsic_rotation_error_deg_visible},
+          {"extrinsic_rotation_error_deg_thermal", extrinsic_rotation_error_deg_thermal},
           {"landmark_pixel_error_p50_visible", landmark_pixel_error_p50_visible},
           {"landmark_pixel_error_p50_thermal", landmark_pixel_error_p50_thermal},
           {"landmark_inverse_depth_error_p50", landmark_inverse_depth_error_p50}};
@@ -126,9 +130,6 @@ void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
     }
     ScoreLandmarks(r);
     if (std::isfinite(err)) latest_error_m_.store(err, std::memory_order_relaxed);
-    const auto c = static_cast<std::size_t>(IndexOf(r.camera));
-    last_tracked_[c] = r.tracked[c];
-    last_report_ns_[c] = o.t_ns;
     frame_ms_.push_back(r.update_ms);
     dopt_last_ = r.d_optimality;
     std::fprintf(csv_,
@@ -185,11 +186,8 @@ EstimateSnapshot EstimatorRun::Snapshot() const {
   s.initialized = ekf_.initialized();
   if (!s.initialized) return s;
   s.odometry = ekf_.Estimate();
-  // A camera whose frames stopped coming (a dropout) tracks nothing.
-  constexpr std::int64_t kSilent_ns = 250'000'000;
-  for (std::size_t c = 0; c < last_tracked_.size(); ++c)
-    if (s.odometry.t_ns - last_report_ns_[c] < kSilent_ns) s.tracked_landmarks += last_tracked_[c];
-  s.position_sigma_m = std::sqrt(s.odometry.pose_covariance.topLeftCorner<3, 3>().diagonal().maxCoeff());
+  s.tracked_landmarks = ekf_.tracked_last();
+  s.position_sigma_m = ekf_.position_sigma_m();
   s.resets = ekf_.resets();
   return s;
 }
@@ -212,6 +210,11 @@ EstimatorMetrics EstimatorRun::Finish() {
   m.estimator_ms_p99 = Quantile(frame_ms_, 0.99);
   m.diverged = ekf_.diverged();
   m.resets = ekf_.resets();
+  const auto& cams = ekf_.state().cameras;
+  m.time_offset_error_ms_visible = 1e3 * (cams[0].time_offset_s - time_offsets_s_[0]);
+  m.time_offset_error_ms_thermal = 1e3 * (cams[1].time_offset_s - time_offsets_s_[1]);
+  m.extrinsic_rotation_error_deg_visible = RotationBetweenDeg(cams[0].q_B_C.toRotationMatrix(), T_B_C_[0].rotation());
+  m.extrinsic_rotation_error_deg_thermal = RotationBetweenDeg(cams[1].q_B_C.toRotationMatrix(), T_B_C_[1].rotation());
   m.landmark_pixel_error_p50_visible = Quantile(pixel_errors_[0], 0.5);
   m.landmark_pixel_error_p50_thermal = Quantile(pixel_errors_[1], 0.5);
   m.landmark_inverse_depth_error_p50 = Quantile(inverse_depth_errors_, 0.5);

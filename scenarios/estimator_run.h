@@ -42,6 +42,13 @@ struct EstimatorMetrics {
   double estimator_ms_p99{0.0};        // per processed image
   bool diverged{false};
   int resets{0};
+  // The final calibration estimate against the simulator's truth: time
+  // offset (estimated − true, ms) and the rotation between the estimated
+  // and the true R_B_C (deg), per camera.
+  double time_offset_error_ms_visible{0.0};
+  double time_offset_error_ms_thermal{0.0};
+  double extrinsic_rotation_error_deg_visible{0.0};
+  double extrinsic_rotation_error_deg_thermal{0.0};
   // Against the true points (landmark_truth.h), medians over all rows.
   double landmark_pixel_error_p50_visible{0.0};
   double landmark_pixel_error_p50_thermal{0.0};
@@ -102,8 +109,6 @@ class EstimatorRun {
   std::deque<PendingDepth> pending_depths_;
   std::array<Eigen::Isometry3d, estimator::kCameras> T_B_C_;
   std::array<double, estimator::kCameras> time_offsets_s_;  // the true ones
-  std::array<int, estimator::kCameras> last_tracked_{};      // by each camera's latest frame
-  std::array<std::int64_t, estimator::kCameras> last_report_ns_{};  // … at this filter time
   std::atomic<double> latest_error_m_{std::nan("")};
   std::int64_t last_imu_ns_{0};
   LandmarkTruth landmark_truth_;
