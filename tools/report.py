@@ -108,8 +108,14 @@ def flight_plot(control, gt, estimate, events, out):
     top.plot(gt["p_RS_R_x"][0], gt["p_RS_R_y"][0], "o", color="tab:green", label="start")
     min_span(top, "x", 2.0)
     min_span(top, "y", 2.0)  # a straight flight along x is a line, not a sliver
-    top.set_aspect("equal", adjustable="datalim")
-    top.set(xlabel="x [m]", ylabel="y [m]", title="Top-down path")
+    x_lo, x_hi = top.get_xlim()
+    y_lo, y_hi = top.get_ylim()
+    title = "Top-down path"
+    if (x_hi - x_lo) > 5.0 * (y_hi - y_lo) or (y_hi - y_lo) > 5.0 * (x_hi - x_lo):
+        title += " (axes not to scale)"  # a long straight flight: show its sideways error
+    else:
+        top.set_aspect("equal", adjustable="datalim")
+    top.set(xlabel="x [m]", ylabel="y [m]", title=title)
     min_span(side, "y", 0.5)
     side.set(xlabel="time [s]", ylabel="z [m]", title="Altitude")
     for a in (top, side):
