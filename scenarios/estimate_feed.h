@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <deque>
 #include <mutex>
+#include <stdexcept>
 
 #include "models/messages.h"
 
@@ -40,13 +41,24 @@ class EstimateFeed {
     changed_.notify_all();
   }
 
+  /// The consumer failed: no snapshot will come, and At() throws.
+  void Stop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stopped_ = true;
+    }
+    changed_.notify_all();
+  }
+
   /// The controller: the snapshot of `step` (the first, uninitialised one
   /// before step 0), waiting until it is published.  Steps are asked for in
-  /// increasing order; older snapshots are dropped.
+  /// increasing order; older snapshots are dropped.  Throws
+  /// std::runtime_error once the consumer has stopped.
   EstimateSnapshot At(std::int64_t step) {
     std::unique_lock<std::mutex> lock(mutex_);
     if (step < 0) return {};
-    changed_.wait(lock, [&] { return last_step_ >= step; });
+    changed_.wait(lock, [&] { return last_step_ >= step || stopped_; });
+    if (last_step_ < step) throw std::runtime_error("the filter's side of the run stopped");
     while (published_.size() > 1 && published_[1].step <= step) published_.pop_front();
     return published_.front().snapshot;
   }
@@ -60,6 +72,7 @@ class EstimateFeed {
   std::condition_variable changed_;
   std::deque<Entry> published_;
   std::int64_t last_step_{-1};
+  bool stopped_{false};
 };
 
 }  // namespace murk

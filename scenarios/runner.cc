@@ -197,7 +197,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   // The frames' side of the run (the filter, frame counts, sample frames and
   // video), on a thread of its own with more than one thread.
   CpuShares& cpu = metrics.cpu;
-  auto consume = [&](StepEvents& ev) {
+  auto consume_step = [&](StepEvents& ev) {
     ev.AwaitFrames();
     if (estimator) estimator->OnStep(ev);
     if (closed_loop) feed.Publish(ev.step, estimator->Snapshot());
@@ -209,6 +209,14 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       (visible ? cpu.visible_render_s : cpu.thermal_render_s) += 1e-3 * frame.render_cpu_ms;
       (visible ? cpu.visible_formation_s : cpu.thermal_formation_s) += 1e-3 * frame.formation_cpu_ms;
       write_media(frame);
+    }
+  };
+  auto consume = [&](StepEvents& ev) {
+    try {
+      consume_step(ev);
+    } catch (...) {
+      feed.Stop();  // the physics must not wait for a snapshot that never comes
+      throw;
     }
   };
   constexpr std::size_t kMaxQueuedSteps = 2000;  // how far the physics may run ahead of it
