@@ -179,19 +179,25 @@ StepEvents FlightLoop::Step(bool await_frames) {
     tick.reference = trajectory_->Sample(mission_s);
     if (!obstacles_.empty())
       tick.clearance_m = obstacles_.Distance(truth.p_W_B) - p.planning.grid.vehicle_radius_m;
-    if (armed_ && p.mission.land && mission_s >= trajectory_->duration_s() &&
-        truth.p_W_B.z() - rest_W_.z() < kLandedHeight_m && truth.v_W.norm() < kLandedSpeed_m_s) {
+    const bool mission_over = p.mission.land && mission_s >= trajectory_->duration_s();
+    if (armed_ && mission_over && truth.p_W_B.z() - rest_W_.z() < kLandedHeight_m &&
+        truth.v_W.norm() < kLandedSpeed_m_s) {
       armed_ = false;
       landed_ = true;
     }
-    if (armed_ && tick.mode == SafetyMode::kLanding) {
+    // In closed loop the mission's landing ends like the monitor's: the
+    // vehicle descends until it rests (the estimate's height may be off by
+    // centimetres, so "at the start height" is not known).
+    const bool settling_down =
+        armed_ && (tick.mode == SafetyMode::kLanding || (feed_ && mission_over && tick.mode == SafetyMode::kNominal));
+    if (settling_down) {
       const bool resting = truth.v_W.norm() < kLandedSpeed_m_s &&
                            command_.thrust_N < kTouchdownThrustShare * scenario_.vehicle.mass_kg * kGravity_m_s2;
       if (!resting) touchdown_ns_ = -1;
       else if (touchdown_ns_ < 0) touchdown_ns_ = t_ns;
       if (resting && ToSeconds(t_ns - touchdown_ns_) >= kTouchdownHold_s) {
         armed_ = false;
-        emergency_landed_ = true;
+        (tick.mode == SafetyMode::kLanding ? emergency_landed_ : landed_) = true;
       }
     }
     if (armed_) {
@@ -211,6 +217,11 @@ StepEvents FlightLoop::Step(bool await_frames) {
       } else if (tick.mode == SafetyMode::kLanding) {
         command_ = controller::LandCommand(tick.state, hold_z_m_, ToSeconds(t_ns - landing_start_ns_),
                                            p.control.safety, scenario_.vehicle);
+      } else if (feed_ && mission_over) {
+        // Down from the landing's end until touchdown, on the estimate.
+        command_ = controller::LandCommand(tick.state, trajectory_->Sample(trajectory_->duration_s()).p_W.z(),
+                                           mission_s - trajectory_->duration_s(), p.control.safety,
+                                           scenario_.vehicle);
       } else if (use_mpc_) {
         controller::MpcDiagnostics diagnostics;
         command_ = mpc_.Update(*trajectory_, mission_s, tick.state, dt, &diagnostics);
