@@ -8,11 +8,13 @@
 // through an EstimateFeed (scenarios/estimate_feed.h), estimator.latency_s
 // old, and the safety monitor (controller/safety_monitor.h) watches the
 // filter's health: while it re-initialises the filter the vehicle holds
-// attitude and altitude on the estimate, and if that fails it lands.  The
-// mission's clock stands still while the filter is not initialised (the
-// vehicle idles on the ground) and while the monitor holds, so the mission
-// resumes where it stopped.  The attitude loop is the autopilot's and reads
-// the true attitude and rate (its own AHRS).
+// attitude and altitude on the estimate, and if that fails it lands.  On
+// the ground the motors are off until the filter has initialised, then spin
+// up level until the idle ends; the mission's clock stands still while the
+// monitor holds (and if the filter is not up when the idle ends), so the
+// mission resumes where it stopped.  Its landing descends until the vehicle
+// rests.  The attitude loop is the autopilot's and reads the true attitude
+// and rate (its own AHRS).
 //
 // A camera frame is delivered at its stamp (exposure + the camera's true
 // time offset), not at its exposure.
