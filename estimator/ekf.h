@@ -88,6 +88,15 @@ class Ekf {
   /// Queues an image, processed when the core reaches its exposure time;
   /// skipped (and logged) if the core is already past it.
   void AddImage(const Image& image);
+  /// The IMU time from which the core may process an image of `camera`
+  /// stamped `stamp_ns`: its estimated exposure (stamp − t̂_d) plus
+  /// max_image_delay_s.  An image added before the IMU sample of that time
+  /// is processed as if it had been added when it arrived, so a caller may
+  /// form it until then.
+  std::int64_t ImageDueNs(CameraId camera, std::int64_t stamp_ns) const {
+    return stamp_ns - ToNanoseconds(x_.cameras[static_cast<std::size_t>(IndexOf(camera))].time_offset_s) +
+           ToNanoseconds(params_.max_image_delay_s);
+  }
   bool initialized() const { return initialized_; }
   /// The estimate at the latest IMU sample (valid once initialized): the
   /// core's mean propagated through the buffered samples, the core's

@@ -73,23 +73,48 @@ EstimatorRun::~EstimatorRun() {
     if (f) std::fclose(f);
 }
 
-void EstimatorRun::OnStep(const StepEvents& ev) {
+std::vector<sim::CameraFrame> EstimatorRun::OnStep(StepEvents& ev) {
   for (const controller::SafetyEvent& e : ev.safety)
     std::fprintf(log_, "%.6f safety monitor: %s -> %s: %s; %s\n", ToSeconds(e.t_ns), controller::ToString(e.from),
                  controller::ToString(e.to), e.cause.c_str(), e.action.c_str());
+  std::vector<sim::CameraFrame> formed;
+  // A frame goes to the filter only when the filter's core is about to need
+  // it (Ekf::ImageDueNs, less one IMU interval of margin), so that its lane
+  // may still be forming it while the physics and the filter go on.
+  auto take = [&](sim::PendingFrame& p, bool for_filter) {
+    sim::CameraFrame f = p.frame.get();
+    if (for_filter) {
+      const double cpu0 = ThreadCpuMs();
+      ekf_.AddImage(f.image);
+      cpu_ms_ += ThreadCpuMs() - cpu0;
+      pending_depths_.push_back({IndexOf(f.image.camera), f.image.t_ns, f.exposure_ns, f.depth_m});
+      if (pending_depths_.size() > kMaxPendingFrames) pending_depths_.pop_front();  // a filter that reports nothing
+    }
+    formed.push_back(std::move(f));
+  };
   const double cpu0 = ThreadCpuMs();
   if (ev.reinitialize_filter && ekf_.initialized()) ekf_.ReinitializeInAir(ev.imu ? ev.imu->t_ns : last_imu_ns_);
+  cpu_ms_ += ThreadCpuMs() - cpu0;
   if (ev.imu) {
+    constexpr std::int64_t kMargin_ns = 5'000'000;
+    for (auto p = waiting_.begin(); p != waiting_.end();) {
+      if (ekf_.ImageDueNs(p->camera, p->stamp_ns) - kMargin_ns > ev.imu->t_ns) {
+        ++p;
+        continue;
+      }
+      take(*p, true);
+      p = waiting_.erase(p);
+    }
+    const double cpu1 = ThreadCpuMs();
     ekf_.AddImu(*ev.imu);
+    cpu_ms_ += ThreadCpuMs() - cpu1;
     last_imu_ns_ = ev.imu->t_ns;
   }
-  for (const auto& f : ev.frames) ekf_.AddImage(f.image);
-  cpu_ms_ += ThreadCpuMs() - cpu0;
-  for (const auto& f : ev.frames) {
-    const int c = IndexOf(f.image.camera);
-    pending_depths_.push_back({c, f.image.t_ns, f.exposure_ns, f.depth_m});
-    if (pending_depths_.size() > kMaxPendingFrames) pending_depths_.pop_front();  // a filter that reports nothing
+  for (sim::PendingFrame& p : ev.forming) {
+    if (ekf_.initialized()) waiting_.push_back(std::move(p));
+    else take(p, false);  // before the filter is up: not for it
   }
+  ev.forming.clear();
   if (ev.groundtruth) {
     const VehicleState& s = ev.groundtruth->truth.state;
     recent_truth_.push_back(*ev.groundtruth);
@@ -109,6 +134,14 @@ void EstimatorRun::OnStep(const StepEvents& ev) {
     if (!first_estimate_ns_) first_estimate_ns_ = o.t_ns;
     run_s_ = ToSeconds(o.t_ns - *first_estimate_ns_);
   }
+  return formed;
+}
+
+std::vector<sim::CameraFrame> EstimatorRun::Drain() {
+  std::vector<sim::CameraFrame> formed;
+  for (sim::PendingFrame& p : waiting_) formed.push_back(p.frame.get());
+  waiting_.clear();
+  return formed;
 }
 
 void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {

@@ -64,9 +64,15 @@ class EstimatorRun {
   EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder);
   ~EstimatorRun();
 
-  /// One physics step's IMU sample (with its ground truth) and frames,
-  /// after the safety monitor's request to re-initialise, if any.
-  void OnStep(const StepEvents& events);
+  /// One physics step's IMU sample (with its ground truth) and the frames
+  /// delivered at it (`events.forming`, taken), after the safety monitor's
+  /// request to re-initialise, if any.  A frame is awaited and given to the
+  /// filter only when the filter is about to need it (its lane may still be
+  /// forming it meanwhile); returns the frames awaited at this step, for
+  /// the run's media.
+  std::vector<sim::CameraFrame> OnStep(StepEvents& events);
+  /// The frames still waiting for the filter, awaited (at the run's end).
+  std::vector<sim::CameraFrame> Drain();
   /// The filter now, for the controller and the safety monitor.
   EstimateSnapshot Snapshot() const;
   /// The position error of the latest processed frame against the truth, m
@@ -111,6 +117,7 @@ class EstimatorRun {
   std::array<double, estimator::kCameras> time_offsets_s_;  // the true ones
   std::atomic<double> latest_error_m_{std::nan("")};
   std::int64_t last_imu_ns_{0};
+  std::deque<sim::PendingFrame> waiting_;  // delivered, not yet due to the filter
   LandmarkTruth landmark_truth_;
   std::FILE* landmarks_{nullptr};
   std::array<std::vector<double>, estimator::kCameras> pixel_errors_;

@@ -197,12 +197,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   // The frames' side of the run (the filter, frame counts, sample frames and
   // video), on a thread of its own with more than one thread.
   CpuShares& cpu = metrics.cpu;
-  auto consume_step = [&](StepEvents& ev) {
-    ev.AwaitFrames();
-    if (estimator) estimator->OnStep(ev);
-    if (closed_loop) feed.Publish(ev.step, estimator->Snapshot());
-    if (ev.control) last_mode = ev.control->mode;
-    for (const auto& frame : ev.frames) {
+  auto count_and_record = [&](const std::vector<sim::CameraFrame>& frames) {
+    for (const auto& frame : frames) {
       const bool visible = frame.image.camera == CameraId::kVisible;
       (visible ? metrics.visible_frames : metrics.thermal_frames) += 1;
       if (frame.image.frozen) ++metrics.thermal_frozen_frames;
@@ -210,6 +206,18 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       (visible ? cpu.visible_formation_s : cpu.thermal_formation_s) += 1e-3 * frame.formation_cpu_ms;
       write_media(frame);
     }
+  };
+  auto consume_step = [&](StepEvents& ev) {
+    std::vector<sim::CameraFrame> frames;
+    if (estimator) {
+      frames = estimator->OnStep(ev);
+    } else {
+      ev.AwaitFrames();
+      frames = std::move(ev.frames);
+    }
+    if (closed_loop) feed.Publish(ev.step, estimator->Snapshot());
+    if (ev.control) last_mode = ev.control->mode;
+    count_and_record(frames);
   };
   auto consume = [&](StepEvents& ev) {
     try {
@@ -312,7 +320,10 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     metrics.mpc_fallbacks = fallbacks;
   }
 
-  if (estimator) metrics.estimator = estimator->Finish();
+  if (estimator) {
+    count_and_record(estimator->Drain());
+    metrics.estimator = estimator->Finish();
+  }
   if (metrics.estimator) cpu.estimator_s = metrics.estimator->estimator_cpu_s;
   if (threads == 1) cpu.physics_control_s -= cpu.Cameras() + cpu.estimator_s;  // all on this thread
   nlohmann::ordered_json j = {
