@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 
 #include "models/messages.h"
@@ -31,11 +32,13 @@ struct EstimateSnapshot {
 
 class EstimateFeed {
  public:
-  /// The consumer: `step` (0, 1, …, in order) has been consumed.
-  void Publish(std::int64_t step, const EstimateSnapshot& snapshot) {
+  /// The consumer: `step` (0, 1, …, in order) has been consumed, with the
+  /// filter's new snapshot, or none when the step did not change the filter
+  /// (a step without an IMU sample): the last one stands.
+  void Publish(std::int64_t step, std::optional<EstimateSnapshot> changed) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      published_.push_back({step, snapshot});
+      if (changed) published_.push_back({step, std::move(*changed)});
       last_step_ = step;
     }
     changed_.notify_all();
@@ -59,6 +62,7 @@ class EstimateFeed {
     if (step < 0) return {};
     changed_.wait(lock, [&] { return last_step_ >= step || stopped_; });
     if (last_step_ < step) throw std::runtime_error("the filter's side of the run stopped");
+    if (published_.empty()) return {};
     while (published_.size() > 1 && published_[1].step <= step) published_.pop_front();
     return published_.front().snapshot;
   }

@@ -215,7 +215,9 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       ev.AwaitFrames();
       frames = std::move(ev.frames);
     }
-    if (closed_loop) feed.Publish(ev.step, estimator->Snapshot());
+    // The filter changes only with an IMU sample (or a re-initialisation).
+    if (closed_loop)
+      feed.Publish(ev.step, ev.imu || ev.reinitialize_filter ? std::optional(estimator->Snapshot()) : std::nullopt);
     if (ev.control) last_mode = ev.control->mode;
     count_and_record(frames);
   };

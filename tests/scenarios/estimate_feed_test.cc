@@ -24,6 +24,8 @@ TEST(EstimateFeed, GivesTheLatestSnapshotAtOrBeforeTheStep) {
   feed.Publish(2, WithResets(2));
   EXPECT_EQ(feed.At(1).resets, 1);
   EXPECT_EQ(feed.At(2).resets, 2);
+  feed.Publish(3, std::nullopt);  // a step that did not change the filter
+  EXPECT_EQ(feed.At(3).resets, 2);
 }
 
 TEST(EstimateFeed, WaitsForTheConsumerToReachTheStep) {
