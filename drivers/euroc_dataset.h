@@ -23,14 +23,6 @@
 
 namespace murk::drivers {
 
-/// A row of state_groundtruth_estimate0/data.csv: the state (no body
-/// rate: the file has none) and the IMU's biases.
-struct GroundTruthSample {
-  VehicleState state;
-  Eigen::Vector3d gyro_bias{Eigen::Vector3d::Zero()};
-  Eigen::Vector3d accel_bias{Eigen::Vector3d::Zero()};
-};
-
 class EurocDataset : public SensorSource {
  public:
   explicit EurocDataset(const std::string& path);
@@ -38,10 +30,10 @@ class EurocDataset : public SensorSource {
   const SensorCalibration& calibration() const override { return calibration_; }
   std::optional<SensorMessage> Next() override;
 
-  /// Empty when the dataset has none.
-  const std::vector<GroundTruthSample>& ground_truth() const { return ground_truth_; }
+  /// state_groundtruth_estimate0/data.csv (no body rate: the file has none).
+  const std::vector<GroundTruthSample>& ground_truth() const override { return ground_truth_; }
   /// The folder feeding each camera ("" when it has none), e.g. "cam0".
-  const std::string& camera_folder(CameraId c) const { return cameras_[static_cast<std::size_t>(IndexOf(c))].name; }
+  std::string camera_origin(CameraId c) const override { return cameras_[static_cast<std::size_t>(IndexOf(c))].name; }
   const std::vector<std::string>& unused_cameras() const { return unused_cameras_; }
 
  private:

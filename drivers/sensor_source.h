@@ -5,8 +5,11 @@
 // sees MuJoCo or OpenGL.
 #pragma once
 
+#include <Eigen/Core>
 #include <optional>
+#include <string>
 #include <variant>
+#include <vector>
 
 #include "models/camera_calibration.h"
 #include "models/imu_spec.h"
@@ -22,6 +25,20 @@ struct SensorCalibration {
 
 using SensorMessage = std::variant<ImuSample, Image>;
 
+/// The stamp of a message.
+inline std::int64_t StampOf(const SensorMessage& m) {
+  return std::visit([](const auto& x) { return x.t_ns; }, m);
+}
+
+/// The truth at a time, when a source has it (a motion-capture system, the
+/// simulator): the state (its body rate may be unknown, then zero) and the
+/// IMU's biases (zero when unknown).
+struct GroundTruthSample {
+  VehicleState state;
+  Eigen::Vector3d gyro_bias{Eigen::Vector3d::Zero()};
+  Eigen::Vector3d accel_bias{Eigen::Vector3d::Zero()};
+};
+
 class SensorSource {
  public:
   virtual ~SensorSource() = default;
@@ -29,6 +46,25 @@ class SensorSource {
   /// The next message in time order (IMU samples before images of the same
   /// stamp); nullopt at the end.
   virtual std::optional<SensorMessage> Next() = 0;
+  /// The whole ground truth in time order; empty when the source has none.
+  virtual const std::vector<GroundTruthSample>& ground_truth() const = 0;
+  /// Where the camera's images come from (a folder, a topic); "" when the
+  /// source has no such camera.
+  virtual std::string camera_origin(CameraId camera) const = 0;
+};
+
+/// The other way round: sensor data written out, for murk or other tools
+/// (drivers/euroc_recorder.h, drivers/rosbag_recorder.h).  Nothing is
+/// visible at the destination until Finish() commits it; a recorder
+/// destroyed without Finish() leaves nothing behind.
+class SensorRecorder {
+ public:
+  virtual ~SensorRecorder() = default;
+  /// Messages in time order, as SensorSource::Next gives them.
+  virtual void Add(const SensorMessage& message) = 0;
+  virtual void AddGroundTruth(const GroundTruthSample& sample) = 0;
+  /// Writes the calibration and commits the recording.
+  virtual void Finish() = 0;
 };
 
 }  // namespace murk::drivers

@@ -55,7 +55,7 @@ ReplayParams LoadReplayParams(const std::vector<std::string>& overrides) {
   return p;
 }
 
-nlohmann::ordered_json RunReplay(drivers::EurocDataset& dataset, const std::string& source,
+nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::string& source,
                                  const ReplayParams& params, const std::string& out_dir) {
   if (fs::exists(out_dir)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
   const auto& gt = dataset.ground_truth();
@@ -66,10 +66,9 @@ nlohmann::ordered_json RunReplay(drivers::EurocDataset& dataset, const std::stri
   // before the truth begins is not replayed (EuRoC's truth often starts a
   // second after the IMU).
   std::optional<drivers::SensorMessage> first = dataset.Next();
-  auto stamp = [](const drivers::SensorMessage& m) { return std::visit([](const auto& x) { return x.t_ns; }, m); };
-  while (first && !gt.empty() && stamp(*first) < gt.front().state.t_ns) first = dataset.Next();
+  while (first && !gt.empty() && drivers::StampOf(*first) < gt.front().state.t_ns) first = dataset.Next();
   if (!first) throw ConfigError(source + ": no sensor data" + (gt.empty() ? "" : " within the ground truth's time span"));
-  const std::int64_t t_init = stamp(*first) + ToNanoseconds(params.estimator.ekf.init_duration_s);
+  const std::int64_t t_init = drivers::StampOf(*first) + ToNanoseconds(params.estimator.ekf.init_duration_s);
   Eigen::Vector3d start_p = Eigen::Vector3d::Zero();
   double start_yaw = 0.0;
   if (const auto g0 = TruthAt(gt, t_init)) {
@@ -137,8 +136,8 @@ nlohmann::ordered_json RunReplay(drivers::EurocDataset& dataset, const std::stri
     auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
     m["source"] = source;
     m["status"] = ekf.initialized() ? "ok" : "not_initialized";
-    m["cameras"] = {{"visible", dataset.camera_folder(CameraId::kVisible)},
-                    {"thermal", dataset.camera_folder(CameraId::kThermal)}};
+    m["cameras"] = {{"visible", dataset.camera_origin(CameraId::kVisible)},
+                    {"thermal", dataset.camera_origin(CameraId::kThermal)}};
     m["frames_visible"] = frames[0];
     m["frames_thermal"] = frames[1];
     m["ground_truth"] = !gt.empty();

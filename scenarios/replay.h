@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/euroc_dataset.h"
+#include "drivers/sensor_source.h"
 #include "scenarios/scenario.h"
 
 namespace murk {
@@ -47,7 +47,7 @@ ReplayParams LoadReplayParams(const std::vector<std::string>& overrides);
 /// Replays `dataset` through the filter into `out_dir`; returns metrics.json.
 /// Throws ConfigError if `out_dir` exists, or on a bad image on the way
 /// (nothing is left behind).
-nlohmann::ordered_json RunReplay(drivers::EurocDataset& dataset, const std::string& source,
+nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::string& source,
                                  const ReplayParams& params, const std::string& out_dir);
 
 }  // namespace murk

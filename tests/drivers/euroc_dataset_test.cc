@@ -85,8 +85,8 @@ TEST_F(Euroc, StreamsImuAndImagesInTimeOrderUpToTheLastImage) {
   Camera("cam1", 16, {1025000000LL});
   Camera("cam2", 8, {1000000000LL});  // a second 8-bit camera: not used
   EurocDataset d(root_.string());
-  EXPECT_EQ(d.camera_folder(CameraId::kVisible), "cam0");
-  EXPECT_EQ(d.camera_folder(CameraId::kThermal), "cam1");
+  EXPECT_EQ(d.camera_origin(CameraId::kVisible), "cam0");
+  EXPECT_EQ(d.camera_origin(CameraId::kThermal), "cam1");
   ASSERT_EQ(d.unused_cameras().size(), 1u);
   EXPECT_EQ(d.unused_cameras()[0], "cam2");
   EXPECT_TRUE(d.calibration().rig.visible.enabled);

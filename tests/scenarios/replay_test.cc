@@ -8,6 +8,8 @@
 
 #include <filesystem>
 
+#include "drivers/euroc_dataset.h"
+
 namespace murk {
 namespace {
 namespace fs = std::filesystem;
