@@ -7,6 +7,7 @@
 #include <sstream>
 #include <vector>
 
+#include "models/output_folder.h"
 #include "models/params.h"
 
 namespace murk::drivers {
@@ -137,6 +138,10 @@ CameraCalibration ReadCameraSensorYaml(const std::string& path) {
   c.intrinsics.p1 = d[2];
   c.intrinsics.p2 = d[3];
   c.mount = MountFromTransform(Transform(f));
+  if (const YAML::Node shift = f.root["timeshift_cam_imu"]) {
+    c.mount.time_offset_s = -f.Number(shift, "timeshift_cam_imu");
+    if (std::abs(c.mount.time_offset_s) > 0.5) f.Fail("timeshift_cam_imu", "must lie in [-0.5, 0.5] s", shift);
+  }
   return c;
 }
 
@@ -152,6 +157,45 @@ ImuNoiseParams ReadImuSensorYaml(const std::string& path) {
   imu.accel_noise_density_m_s2_rthz = f.Positive("accelerometer_noise_density");
   imu.accel_random_walk_m_s3_rthz = f.Positive("accelerometer_random_walk");
   return imu;
+}
+
+namespace {
+
+std::string Number(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+// T_BS as the reader takes it: a 4×4 row-major matrix.
+std::string TransformYaml(const Eigen::Isometry3d& T) {
+  const Eigen::Matrix4d M = T.matrix();
+  std::string s = "T_BS:\n  cols: 4\n  rows: 4\n  data: [";
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) s += Number(M(r, c)) + (r == 3 && c == 3 ? "]\n" : (c == 3 ? ",\n         " : ", "));
+  return s;
+}
+
+}  // namespace
+
+void WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c, const std::string& comment) {
+  const CameraIntrinsics& k = c.intrinsics;
+  WriteText(path, "%YAML:1.0\nsensor_type: camera\ncomment: " + comment + "\n" + TransformYaml(c.mount.T_B_C()) +
+                      "rate_hz: " + Number(c.rate_hz) + "\nresolution: [" + std::to_string(k.width) + ", " +
+                      std::to_string(k.height) + "]\ncamera_model: pinhole\nintrinsics: [" + Number(k.fx) + ", " +
+                      Number(k.fy) + ", " + Number(k.cx) + ", " + Number(k.cy) +
+                      "]\ndistortion_model: radial-tangential\ndistortion_coefficients: [" + Number(k.k1) + ", " +
+                      Number(k.k2) + ", " + Number(k.p1) + ", " + Number(k.p2) + "]\ntimeshift_cam_imu: " +
+                      Number(-c.mount.time_offset_s) + "\n");
+}
+
+void WriteImuSensorYaml(const std::string& path, const ImuNoiseParams& imu, const std::string& comment) {
+  WriteText(path, "%YAML:1.0\nsensor_type: imu\ncomment: " + comment + "\n" + TransformYaml(Eigen::Isometry3d::Identity()) +
+                      "rate_hz: " + Number(imu.rate_hz) + "\ngyroscope_noise_density: " +
+                      Number(imu.gyro_noise_density_rad_s_rthz) + "\ngyroscope_random_walk: " +
+                      Number(imu.gyro_random_walk_rad_s2_rthz) + "\naccelerometer_noise_density: " +
+                      Number(imu.accel_noise_density_m_s2_rthz) + "\naccelerometer_random_walk: " +
+                      Number(imu.accel_random_walk_m_s3_rthz) + "\n");
 }
 
 }  // namespace murk::drivers

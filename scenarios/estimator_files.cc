@@ -5,18 +5,6 @@
 
 namespace murk {
 
-File OpenForWriting(const std::filesystem::path& path) {
-  File f(std::fopen(path.c_str(), "w"));
-  if (!f) throw std::runtime_error(path.string() + ": cannot write");
-  return f;
-}
-
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  const bool ok = f && std::fputs(text.c_str(), f) >= 0;
-  if (!f || std::fclose(f) != 0 || !ok) throw std::runtime_error(path.string() + ": cannot write");
-}
-
 void WriteTumHeader(std::FILE* f) { std::fputs("# timestamp tx ty tz qx qy qz qw\n", f); }
 
 void WriteTumRow(std::FILE* f, std::int64_t t_ns, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {

@@ -15,17 +15,9 @@
 #include <vector>
 
 #include "estimator/ekf.h"
+#include "models/output_folder.h"
 
 namespace murk {
-
-struct FileCloser {
-  void operator()(std::FILE* f) const { std::fclose(f); }
-};
-using File = std::unique_ptr<std::FILE, FileCloser>;
-
-/// Opens `path` for writing; std::runtime_error if it cannot.
-File OpenForWriting(const std::filesystem::path& path);
-void WriteText(const std::filesystem::path& path, const std::string& text);
 
 void WriteTumHeader(std::FILE* f);
 void WriteTumRow(std::FILE* f, std::int64_t t_ns, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);

@@ -14,7 +14,6 @@ namespace {
 
 constexpr std::size_t kMaxPendingFrames = 16;
 
-
 }  // namespace
 
 nlohmann::ordered_json EstimatorMetrics::ToJson() const {

@@ -1,11 +1,8 @@
 #include "scenarios/replay.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include "controller/attitude_controller.h"
@@ -57,7 +54,8 @@ ReplayParams LoadReplayParams(const std::vector<std::string>& overrides) {
 
 nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::string& source,
                                  const ReplayParams& params, const std::string& out_dir) {
-  if (fs::exists(out_dir)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
+  StagedFolder folder(out_dir, "--out");
+  const fs::path& partial = folder.dir();
   const auto& gt = dataset.ground_truth();
   const drivers::SensorCalibration& calib = dataset.calibration();
 
@@ -78,11 +76,8 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
   const EstimatorParams& e = params.estimator;
   estimator::Ekf ekf(e.ekf, calib.rig, calib.imu, e.entropy_mask, e.corners, start_p, start_yaw);
 
-  const fs::path partial = out_dir + ".partial-" + std::to_string(::getpid());
-  fs::remove_all(partial);
-  fs::create_directories(partial);
   nlohmann::ordered_json m;
-  try {
+  {
     {
       ReplayParams written = params;
       WriteText(partial / "config.yaml", YAML::Dump(ConfigWriter::Write(written)) + "\n");
@@ -171,11 +166,8 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     m["diverged"] = ekf.diverged();
     m["resets"] = ekf.resets();
     WriteText(partial / "metrics.json", m.dump(2) + "\n");
-  } catch (...) {
-    fs::remove_all(partial);
-    throw;
   }
-  fs::rename(partial, out_dir);
+  folder.Commit();
   return m;
 }
 

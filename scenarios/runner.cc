@@ -1,12 +1,9 @@
 #include "scenarios/runner.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <algorithm>
 #include <map>
 #include <memory>
@@ -69,14 +66,14 @@ nlohmann::ordered_json CpuShares::PerSimSecond(double sim_s) const {
 RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
                        const ProgressFn& progress, const FinishFn& finish, int threads) {
   const fs::path out(out_dir);
-  if (fs::exists(out)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
+  StagedFolder::RefuseExisting(out_dir, "--out");  // before the models load
   if (threads < 1) throw ConfigError("--threads " + std::to_string(threads) + ": expected 1 or more");
   const bool closed_loop = scenario.params.control.state_source == "estimate";
   EstimateFeed feed;
   FlightLoop loop(scenario, threads, &feed);  // loads the models: a bad model throws before any file exists
 
-  const fs::path partial = out.string() + ".partial-" + std::to_string(::getpid());
-  fs::create_directories(partial);
+  StagedFolder folder(out, "--out");
+  const fs::path& partial = folder.dir();
   WriteText(partial / "config.yaml", EffectiveConfigYaml(scenario.params));
   File gt_csv = OpenForWriting(partial / "groundtruth.csv");
   File gt_tum = OpenForWriting(partial / "groundtruth.tum");
@@ -352,7 +349,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   control_csv.reset();
   video.release();
   if (finish) finish(partial.string());
-  fs::rename(partial, out);
+  folder.Commit();
   return metrics;
 }
 

@@ -1,10 +1,7 @@
 #include "scenarios/seed_batch.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 
 #include "scenarios/trajectory_metrics.h"
 
@@ -89,16 +86,15 @@ std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vecto
                               const std::function<void(std::size_t, double, double, double)>& progress,
                               const FinishFn& finish, int threads) {
   if (seeds.empty()) throw ConfigError("--seeds: no seed to run");
-  if (fs::exists(out_dir)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
+  StagedFolder::RefuseExisting(out_dir, "--out");  // before the models load
   std::vector<Scenario> scenarios;
   for (const std::uint64_t seed : seeds) {
     std::vector<std::string> o = overrides;
     o.push_back("seed=" + std::to_string(seed));
     scenarios.push_back(LoadScenario(scenario_file, o));
   }
-  const fs::path partial = out_dir + ".partial-" + std::to_string(::getpid());
-  fs::remove_all(partial);
-  fs::create_directories(partial);
+  StagedFolder folder(out_dir, "--out");
+  const fs::path& partial = folder.dir();
   std::vector<SeedRun> runs;
   for (std::size_t i = 0; i < seeds.size(); ++i) {
     const ProgressFn one = progress ? ProgressFn([&, i](double t, double end, double error_m) { progress(i, t, end, error_m); }) : nullptr;
@@ -114,8 +110,8 @@ std::vector<SeedRun> RunSeeds(const std::string& scenario_file, const std::vecto
     j["seeds"].push_back(row);
   }
   j["summary"] = SummarizeSeeds(runs).ToJson();
-  std::ofstream(partial / "seeds.json") << j.dump(2) << "\n";
-  fs::rename(partial, out_dir);
+  WriteText(partial / "seeds.json", j.dump(2) + "\n");
+  folder.Commit();
   return runs;
 }
 
