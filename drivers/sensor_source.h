@@ -54,16 +54,16 @@ class SensorSource {
 };
 
 /// The other way round: sensor data written out, for murk or other tools
-/// (drivers/euroc_recorder.h, drivers/rosbag_recorder.h).  Nothing is
-/// visible at the destination until Finish() commits it; a recorder
-/// destroyed without Finish() leaves nothing behind.
+/// (drivers/recording.h).  A recorder writes into a folder its caller
+/// stages (models/output_folder.h), so nothing half-written is left under
+/// the user's name.
 class SensorRecorder {
  public:
   virtual ~SensorRecorder() = default;
   /// Messages in time order, as SensorSource::Next gives them.
   virtual void Add(const SensorMessage& message) = 0;
   virtual void AddGroundTruth(const GroundTruthSample& sample) = 0;
-  /// Writes the calibration and commits the recording.
+  /// Writes the calibration and closes the files (checking every write).
   virtual void Finish() = 0;
 };
 

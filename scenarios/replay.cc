@@ -73,7 +73,7 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     start_p = g0->state.p_W_B;
     start_yaw = controller::YawOf(g0->state.q_W_B);
   }
-  const EstimatorParams& e = params.estimator;
+  const estimator::EstimatorParams& e = params.estimator;
   estimator::Ekf ekf(e.ekf, calib.rig, calib.imu, e.entropy_mask, e.corners, start_p, start_yaw);
 
   nlohmann::ordered_json m;

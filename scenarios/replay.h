@@ -27,12 +27,12 @@
 #include <vector>
 
 #include "drivers/sensor_source.h"
-#include "scenarios/scenario.h"
+#include "estimator/estimator_params.h"
 
 namespace murk {
 
 struct ReplayParams {
-  EstimatorParams estimator;
+  estimator::EstimatorParams estimator;
 
   template <class V>
   void Visit(V& v) {

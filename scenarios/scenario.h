@@ -8,8 +8,7 @@
 
 #include "controller/attitude_controller.h"
 #include "estimator/ekf.h"
-#include "estimator/entropy_mask.h"
-#include "estimator/feature_candidates.h"
+#include "estimator/estimator_params.h"
 #include "controller/linear_mpc.h"
 #include "controller/min_snap_trajectory.h"
 #include "models/occupancy_grid.h"
@@ -66,26 +65,6 @@ struct EventParams {
     v("ffc", ffc);
     v("camera_off", camera_off, OneOf({"", "visible", "thermal"}));
     v("camera_on", camera_on, OneOf({"", "visible", "thermal"}));
-  }
-};
-
-/// `estimator:` the paper's landmark selection and the filter.
-struct EstimatorParams {
-  estimator::EntropyMaskConfig entropy_mask;
-  estimator::CornerParams corners;
-  estimator::EkfParams ekf;
-  // In closed loop the controller sees the filter's output this late: its
-  // processing latency, in sim time (at least one physics step).  The
-  // default rounds up the p99 of the filter's CPU time per frame on
-  // mine_dust (3.8 ms, docs/performance.md).
-  double latency_s{0.005};
-
-  template <class V>
-  void Visit(V& v) {
-    v("latency_s", latency_s, InRange(0.0, 1.0));
-    v("entropy_mask", entropy_mask);
-    v("corners", corners);
-    v("ekf", ekf);
   }
 };
 
@@ -147,7 +126,7 @@ struct ScenarioParams {
   sim::RenderParams render;
   sim::ObscurantParams obscurants;
   std::vector<EventParams> events;
-  EstimatorParams estimator;
+  estimator::EstimatorParams estimator;
   OutputParams output;
   PlanningParams planning;
 

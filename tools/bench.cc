@@ -329,7 +329,7 @@ int BenchMask(const std::string& scenario_file, const std::string& json_file) {
     for (const auto& f : loop.Step().frames)
       if (f.image.camera == CameraId::kThermal) frame = f.image;
   const cv::Mat image = sim::AsMat(frame);
-  const EstimatorParams& ep = scenario.params.estimator;
+  const estimator::EstimatorParams& ep = scenario.params.estimator;
   benchmark::RegisterBenchmark("mask/entropy_mask_and_corners", [&](benchmark::State& st) {
     estimator::EntropyMaskTracker tracker(ep.entropy_mask.thermal, true);
     for (auto _ : st) {

@@ -124,7 +124,7 @@ int MaskSnapshot(const Scenario& scenario, double time_s, const std::string& out
   if (!scenario.params.HasCameras())
     throw ConfigError(scenario.file + ": sensors.rig: the scenario has no cameras to mask");
   if (fs::exists(out_dir)) throw ConfigError("--out " + out_dir + ": already exists (not overwritten)");
-  const EstimatorParams& ep = scenario.params.estimator;
+  const estimator::EstimatorParams& ep = scenario.params.estimator;
   const bool enabled = ep.entropy_mask.enabled;
   std::map<CameraId, CameraState> cams;
   cams.emplace(CameraId::kVisible, CameraState(ep.entropy_mask.visible, enabled));
