@@ -34,7 +34,7 @@ class EurocDataset : public SensorSource {
   const std::vector<GroundTruthSample>& ground_truth() const override { return ground_truth_; }
   /// The folder feeding each camera ("" when it has none), e.g. "cam0".
   std::string camera_origin(CameraId c) const override { return cameras_[static_cast<std::size_t>(IndexOf(c))].name; }
-  const std::vector<std::string>& unused_cameras() const { return unused_cameras_; }
+  std::vector<std::string> unused_cameras() const override { return unused_cameras_; }
 
  private:
   struct Frame {

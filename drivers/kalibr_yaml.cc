@@ -138,6 +138,20 @@ CameraCalibration ReadCameraSensorYaml(const std::string& path) {
   c.intrinsics.p1 = d[2];
   c.intrinsics.p2 = d[3];
   c.mount = MountFromTransform(Transform(f));
+  if (const YAML::Node m = f.root["murk_mount"]) {
+    // murk's own recordings: the mount's angles as the simulator's rig had
+    // them (T_BS rebuilt from them is equal only to rounding, and a replay
+    // must run on exactly the numbers the flight's filter had).
+    if (!m.IsMap()) f.Fail("murk_mount", "expected {position_m: [x, y, z], rotation_rpy_rad: [r, p, y]}", m);
+    CameraMount exact;
+    const std::vector<double> p = f.Numbers(m["position_m"], "murk_mount.position_m", 3);
+    const std::vector<double> r = f.Numbers(m["rotation_rpy_rad"], "murk_mount.rotation_rpy_rad", 3);
+    exact.position_m = Eigen::Vector3d(p[0], p[1], p[2]);
+    exact.rotation_rpy_rad = Eigen::Vector3d(r[0], r[1], r[2]);
+    if (!exact.T_B_C().isApprox(c.mount.T_B_C(), 1e-9))
+      f.Fail("murk_mount", "disagrees with T_BS (edit both, or delete murk_mount)", m);
+    c.mount = exact;
+  }
   if (const YAML::Node shift = f.root["timeshift_cam_imu"]) {
     c.mount.time_offset_s = -f.Number(shift, "timeshift_cam_imu");
     if (std::abs(c.mount.time_offset_s) > 0.5) f.Fail("timeshift_cam_imu", "must lie in [-0.5, 0.5] s", shift);
@@ -186,7 +200,11 @@ void WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c, 
                       Number(k.fy) + ", " + Number(k.cx) + ", " + Number(k.cy) +
                       "]\ndistortion_model: radial-tangential\ndistortion_coefficients: [" + Number(k.k1) + ", " +
                       Number(k.k2) + ", " + Number(k.p1) + ", " + Number(k.p2) + "]\ntimeshift_cam_imu: " +
-                      Number(-c.mount.time_offset_s) + "\n");
+                      Number(-c.mount.time_offset_s) + "\nmurk_mount:\n  position_m: [" +
+                      Number(c.mount.position_m.x()) + ", " + Number(c.mount.position_m.y()) + ", " +
+                      Number(c.mount.position_m.z()) + "]\n  rotation_rpy_rad: [" +
+                      Number(c.mount.rotation_rpy_rad.x()) + ", " + Number(c.mount.rotation_rpy_rad.y()) + ", " +
+                      Number(c.mount.rotation_rpy_rad.z()) + "]\n");
 }
 
 void WriteImuSensorYaml(const std::string& path, const ImuNoiseParams& imu, const std::string& comment) {

@@ -8,7 +8,9 @@
 //           gyroscope_random_walk [rad/s²/√Hz], accelerometer_noise_density
 //           [m/s²/√Hz], accelerometer_random_walk [m/s³/√Hz].
 //   optional, Kalibr's camchain key: timeshift_cam_imu [s] (t_imu = t_cam +
-//           shift, so murk's time_offset_s = −shift; 0 when absent).
+//           shift, so murk's time_offset_s = −shift; 0 when absent);
+//           murk_mount {position_m, rotation_rpy_rad}: the mount exactly,
+//           as murk's recordings carry it (it must agree with T_BS).
 // The body frame B is the IMU's (EuRoC: T_BS of imu0 is the identity).  A
 // camera's T_BS becomes murk's CameraMount: position = its translation,
 // and the rotation_rpy_rad with R_z(y)·R_y(p)·R_x(r)·R_B_C0 = R_BS.
@@ -27,7 +29,7 @@ ImuNoiseParams ReadImuSensorYaml(const std::string& path);
 
 /// The other way: `c` (enabled) and `imu` as sensor.yaml files the readers
 /// take back, numbers to 17 significant digits: intrinsics, rate and
-/// noise come back exactly, the mount to rounding (a few 1e-16).
+/// noise come back exactly, and the mount (murk_mount).
 void WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c, const std::string& comment);
 void WriteImuSensorYaml(const std::string& path, const ImuNoiseParams& imu, const std::string& comment);
 

@@ -51,6 +51,9 @@ class SensorSource {
   /// Where the camera's images come from (a folder, a topic); "" when the
   /// source has no such camera.
   virtual std::string camera_origin(CameraId camera) const = 0;
+  /// Cameras the source has beyond the filter's one visible and one
+  /// thermal camera (not replayed).
+  virtual std::vector<std::string> unused_cameras() const { return {}; }
 };
 
 /// The other way round: sensor data written out, for murk or other tools
@@ -60,7 +63,9 @@ class SensorSource {
 class SensorRecorder {
  public:
   virtual ~SensorRecorder() = default;
-  /// Messages in time order, as SensorSource::Next gives them.
+  /// Each stream (the IMU, each camera, the truth) in time order; the
+  /// streams may interleave in any order (a simulator delivers a frame
+  /// after the IMU samples of its exposure).
   virtual void Add(const SensorMessage& message) = 0;
   virtual void AddGroundTruth(const GroundTruthSample& sample) = 0;
   /// Writes the calibration and closes the files (checking every write).

@@ -42,10 +42,20 @@ double TiltBetweenDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
 
 }  // namespace
 
-ReplayParams LoadReplayParams(const std::vector<std::string>& overrides) {
+std::string RecordedSettingsFile(const std::string& dataset_path) {
+  const fs::path p(dataset_path);
+  const fs::path file = (fs::is_directory(p) ? p : p.parent_path()) / "estimator.yaml";
+  return fs::is_regular_file(file) ? file.string() : "";
+}
+
+ReplayParams LoadReplayParams(const std::string& settings_file, const std::vector<std::string>& overrides) {
   ConfigDocument doc;
-  doc.file = "--set";
-  doc.root = YAML::Node(YAML::NodeType::Map);
+  if (settings_file.empty()) {
+    doc.file = "--set";
+    doc.root = YAML::Node(YAML::NodeType::Map);
+  } else {
+    doc = LoadConfigDocument(settings_file);
+  }
   for (const std::string& o : overrides) ApplyOverride(doc, o);
   ReplayParams p;
   ConfigReader::Read(doc, p);
@@ -59,17 +69,16 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
   const auto& gt = dataset.ground_truth();
   const drivers::SensorCalibration& calib = dataset.calibration();
 
-  // The world frame: the truth's where the filter initialises (it starts
-  // at the truth's position and yaw there), else the start's.  Data from
-  // before the truth begins is not replayed (EuRoC's truth often starts a
-  // second after the IMU).
+  // The world frame: the truth's, the filter starting at the truth's
+  // position and yaw at the first replayed message (a simulated flight's
+  // take-off pose), else the start's.  Data from before the truth begins
+  // is not replayed (EuRoC's truth often starts a second after the IMU).
   std::optional<drivers::SensorMessage> first = dataset.Next();
   while (first && !gt.empty() && drivers::StampOf(*first) < gt.front().state.t_ns) first = dataset.Next();
   if (!first) throw ConfigError(source + ": no sensor data" + (gt.empty() ? "" : " within the ground truth's time span"));
-  const std::int64_t t_init = drivers::StampOf(*first) + ToNanoseconds(params.estimator.ekf.init_duration_s);
   Eigen::Vector3d start_p = Eigen::Vector3d::Zero();
   double start_yaw = 0.0;
-  if (const auto g0 = TruthAt(gt, t_init)) {
+  if (const auto g0 = TruthAt(gt, drivers::StampOf(*first))) {
     start_p = g0->state.p_W_B;
     start_yaw = controller::YawOf(g0->state.q_W_B);
   }

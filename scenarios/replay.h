@@ -10,9 +10,8 @@
 //   metrics.json   below
 // With ground truth, data from before the truth begins is skipped and the
 // world frame is the truth's: the filter starts at the truth's position and
-// yaw where it initialises (init_duration_s after the first message; its
-// tilt comes from the accelerometer, as on the ground in flight), and the
-// metrics compare
+// yaw at the first replayed message (its tilt comes from the accelerometer,
+// as on the ground in flight), and the metrics compare
 // the estimate with the truth: final_position_error_m, max_position_error_m
 // (no alignment), ate_rmse_m (posyaw, scenarios/trajectory_metrics.h),
 // drift_percent (null when the truth moved less than 1 m), gravity_error_deg
@@ -40,9 +39,15 @@ struct ReplayParams {
   }
 };
 
-/// The parameters from `--set` assignments (estimator.… keys) on the
-/// defaults; a bad key or value → ConfigError naming `--set`.
-ReplayParams LoadReplayParams(const std::vector<std::string>& overrides);
+/// The filter settings a recording carries: estimator.yaml in the dataset
+/// folder (or beside the bag), as `murk run --record` writes it; "" when
+/// there is none.
+std::string RecordedSettingsFile(const std::string& dataset_path);
+
+/// The parameters from `settings_file` (a ReplayParams YAML; "" for the
+/// defaults) and then `--set` assignments (estimator.… keys); a bad key or
+/// value → ConfigError naming the file and line, or `--set`.
+ReplayParams LoadReplayParams(const std::string& settings_file, const std::vector<std::string>& overrides);
 
 /// Replays `dataset` through the filter into `out_dir`; returns metrics.json.
 /// Throws ConfigError if `out_dir` exists, or on a bad image on the way

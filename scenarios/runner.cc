@@ -15,11 +15,14 @@
 #include <vector>
 
 #include "controller/attitude_controller.h"
+#include "drivers/euroc_recorder.h"
+#include "drivers/recording.h"
 #include "models/cpu_clock.h"
 #include "models/serial_worker.h"
 #include "scenarios/estimator_files.h"
 #include "scenarios/estimator_run.h"
 #include "scenarios/flight_loop.h"
+#include "scenarios/replay.h"
 #include "scenarios/trajectory_metrics.h"
 #include "sim/image_view.h"
 
@@ -28,6 +31,10 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kRadToDeg = 180.0 / M_PI;
+
+drivers::GroundTruthSample TruthOf(const GroundTruthRow& row) {
+  return {row.truth.state, row.gyro_bias_rad_s, row.accel_bias_m_s2};
+}
 
 template <class T>
 nlohmann::ordered_json OrNull(const std::optional<T>& v) {
@@ -79,17 +86,9 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   File gt_tum = OpenForWriting(partial / "groundtruth.tum");
   File imu_csv = OpenForWriting(partial / "imu.csv");
   File control_csv = OpenForWriting(partial / "control.csv");
-  std::fputs(
-      "#timestamp, p_RS_R_x [m], p_RS_R_y [m], p_RS_R_z [m], q_RS_w [], q_RS_x [], q_RS_y [], "
-      "q_RS_z [], v_RS_R_x [m s^-1], v_RS_R_y [m s^-1], v_RS_R_z [m s^-1], b_w_RS_S_x [rad s^-1], "
-      "b_w_RS_S_y [rad s^-1], b_w_RS_S_z [rad s^-1], b_a_RS_S_x [m s^-2], b_a_RS_S_y [m s^-2], "
-      "b_a_RS_S_z [m s^-2]\n",
-      gt_csv.get());
+  drivers::WriteEurocGroundTruthHeader(gt_csv.get());
   WriteTumHeader(gt_tum.get());
-  std::fputs(
-      "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],"
-      "a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n",
-      imu_csv.get());
+  drivers::WriteEurocImuHeader(imu_csv.get());
   std::fputs(
       "#timestamp [ns],p_ref_x [m],p_ref_y [m],p_ref_z [m],p_x [m],p_y [m],p_z [m],"
       "roll_cmd [rad],pitch_cmd [rad],yaw_rate_cmd [rad s^-1],thrust_cmd [N],armed,"
@@ -160,6 +159,22 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     video.write(panel);
   };
 
+  // The sensors as delivered (output.record): the IMU and the truth at
+  // every tick (from the take-off state at t = 0) and every delivered
+  // frame, with the believed calibration and the filter's settings.
+  std::unique_ptr<drivers::SensorRecorder> recorder;
+  if (!out_params.record.empty()) {
+    recorder = drivers::MakeRecorder(out_params.record, partial / "dataset",
+                                     {scenario.BelievedRig(), scenario.BelievedImu()});
+    ReplayParams settings{scenario.params.estimator};
+    WriteText(partial / "dataset" / "estimator.yaml", ToYamlText(ConfigWriter::Write(settings)));
+  }
+  auto record_step = [&](const StepEvents& ev) {
+    if (!recorder) return;
+    if (ev.groundtruth) recorder->AddGroundTruth(TruthOf(*ev.groundtruth));
+    if (ev.imu) recorder->Add(*ev.imu);
+  };
+
   const auto& sensors = scenario.params.sensors;
   if (scenario.params.estimator.ekf.enabled && scenario.params.HasCameras() &&
       (sensors.visible.enabled || sensors.thermal.enabled))
@@ -187,6 +202,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       (visible ? cpu.visible_render_s : cpu.thermal_render_s) += 1e-3 * frame.render_cpu_ms;
       (visible ? cpu.visible_formation_s : cpu.thermal_formation_s) += 1e-3 * frame.formation_cpu_ms;
       write_media(frame);
+      if (recorder) recorder->Add(frame.image);
     }
   };
   auto consume_step = [&](StepEvents& ev) {
@@ -201,6 +217,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     if (closed_loop)
       feed.Publish(ev.step, ev.imu || ev.reinitialize_filter ? std::optional(estimator->Snapshot()) : std::nullopt);
     if (ev.control) last_mode = ev.control->mode;
+    record_step(ev);
     count_and_record(frames);
   };
   auto consume = [&](StepEvents& ev) {
@@ -242,23 +259,14 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       }
       if (ev.groundtruth) {
         const VehicleState& s = ev.groundtruth->truth.state;
-        const auto& bw = ev.groundtruth->gyro_bias_rad_s;
-        const auto& ba = ev.groundtruth->accel_bias_m_s2;
-        std::fprintf(gt_csv.get(),
-                     "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,"
-                     "%.9g,%.9g\n",
-                     static_cast<long long>(s.t_ns), s.p_W_B.x(), s.p_W_B.y(), s.p_W_B.z(),
-                     s.q_W_B.w(), s.q_W_B.x(), s.q_W_B.y(), s.q_W_B.z(), s.v_W.x(), s.v_W.y(),
-                     s.v_W.z(), bw.x(), bw.y(), bw.z(), ba.x(), ba.y(), ba.z());
+        drivers::WriteEurocGroundTruthRow(gt_csv.get(), TruthOf(*ev.groundtruth));
         WriteTumRow(gt_tum.get(), s.t_ns, s.p_W_B, s.q_W_B);
         metrics.max_tilt_deg =
             std::max(metrics.max_tilt_deg, controller::TiltOf(s.q_W_B) * kRadToDeg);
       }
       if (ev.imu) {
         const ImuSample& m = *ev.imu;
-        std::fprintf(imu_csv.get(), "%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
-                     static_cast<long long>(m.t_ns), m.omega_B.x(), m.omega_B.y(), m.omega_B.z(),
-                     m.f_B.x(), m.f_B.y(), m.f_B.z());
+        drivers::WriteEurocImuRow(imu_csv.get(), m);
         if (progress && m.t_ns % 50'000'000 == 0)
           progress(ToSeconds(loop.time_ns()), ToSeconds(loop.end_ns()),
                    estimator ? estimator->latest_error_m() : std::nan(""));
@@ -342,6 +350,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   for (const SafetyRecord& e : metrics.safety_events)
     events.push_back({{"time_s", e.time_s}, {"cause", e.cause}, {"action", e.action}});
   j["safety_events"] = events;
+  if (recorder) recorder->Finish();
   WriteText(partial / "metrics.json", j.dump(2) + "\n");
   gt_csv.reset();
   gt_tum.reset();

@@ -71,11 +71,16 @@ struct EventParams {
 struct OutputParams {
   double frames_every_s{0.0};  // 0: no sample frames
   bool video{true};            // video.mp4: visible | thermal with the masks and the estimate's error
+  // dataset/: the sensors as delivered, for murk replay and other
+  // estimators: "" none, "euroc" an EuRoC ASL folder, "bag" a ROS1 bag
+  // (drivers/recording.h); with the filter's settings as estimator.yaml.
+  std::string record;
 
   template <class V>
   void Visit(V& v) {
     v("frames_every_s", frames_every_s, NonNegative());
     v("video", video);
+    v("record", record, OneOf({"", "euroc", "bag"}));
   }
 };
 

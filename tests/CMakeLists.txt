@@ -44,6 +44,11 @@ add_test(NAME tools.report COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/report_tes
 # against published examples (tools/trials.py on scipy.stats).
 add_test(NAME tools.trials COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/trials_test.sh"
          $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}")
+# murk run --record, then murk replay: the flight's estimate again, and an
+# EuRoC recording an independent reader opens (the bag format when this
+# build has ROS1).
+add_test(NAME tools.record COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/record_test.sh"
+         $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}" euroc)
 add_test(NAME tools.trials_statistics COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/tools/trials_stats_test.py"
          "${CMAKE_SOURCE_DIR}")
 murk_test(sim/renderer_test.cc LIBS murk_sim mujoco::mujoco opencv_imgcodecs)

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "models/config.h"
-#include "drivers/euroc_dataset.h"
+#include "drivers/recording.h"
 #include "scenarios/identify.h"
 #include "scenarios/replay.h"
 #include "scenarios/runner.h"
@@ -41,11 +41,12 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: murk run SCENARIO [--out DIR] [--seed N | --seeds 1-5] [--set key=value]... [--threads N] [--check]\n"
+    "                [--record euroc|bag]\n"
     "       murk trials SCENARIO --seeds 1-10 [--compare KEY=A,B]... [--set key=value]... [--jobs N] [--out DIR]\n"
     "       murk render SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
     "       murk mask SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
     "       murk bench physics|control|render|mask|loop [--scenario FILE] [--json FILE] [--threads N]\n"
-    "       murk replay DATASET [--out DIR] [--set estimator.key=value]...\n"
+    "       murk replay DATASET|BAG [--calib RIG.yaml] [--out DIR] [--set estimator.key=value]...\n"
     "       murk eval --gt FILE --est FILE [--align none|posyaw|se3|sim3] [--delta D] [--delta-unit m|f]\n"
     "                 [--max-diff S] [--json FILE] [--plot FILE.png]\n"
     "       murk identify [--vehicle FILE] [--amplitude RAD]\n";
@@ -149,6 +150,8 @@ ScenarioArgs ParseScenarioArgs(const std::vector<std::string>& args, bool with_t
       r.seed_given = true;
     } else if (!with_time && a == "--seeds") {
       r.seeds = TakeValue(args, i);
+    } else if (!with_time && a == "--record") {
+      overrides.push_back("output.record=" + TakeValue(args, i));
     } else if (!with_time && a == "--check") {
       r.check = true;
     } else if (!with_time && a == "--threads") {
@@ -319,30 +322,33 @@ int Eval(const std::vector<std::string>& args) {
   return murk::tools::Evaluate(o);
 }
 
-// `murk replay DATASET`: the filter on an EuRoC ASL dataset (scenarios/replay.h).
+// `murk replay DATASET|BAG`: the filter on recorded data (scenarios/replay.h).
 int Replay(const std::vector<std::string>& args) {
-  std::string dataset_path, out_dir;
+  std::string dataset_path, out_dir, rig;
   std::vector<std::string> overrides;
   for (std::size_t i = 1; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--out") out_dir = TakeValue(args, i);
+    else if (a == "--calib") rig = TakeValue(args, i);
     else if (a == "--set") overrides.push_back(TakeValue(args, i));
     else if (a.rfind("--", 0) == 0) throw UsageError("unknown option " + a);
     else if (dataset_path.empty()) dataset_path = a;
     else throw UsageError("unexpected argument " + a);
   }
-  if (dataset_path.empty()) throw UsageError("replay needs a dataset folder");
-  const murk::ReplayParams params = murk::LoadReplayParams(overrides);
-  murk::drivers::EurocDataset dataset(dataset_path);
-  const std::string name = std::filesystem::path(dataset_path).lexically_normal().filename().string();
+  if (dataset_path.empty()) throw UsageError("replay needs a dataset folder or a bag");
+  const std::filesystem::path path = std::filesystem::path(dataset_path).lexically_normal();
+  const murk::ReplayParams params =
+      murk::LoadReplayParams(murk::RecordedSettingsFile(dataset_path), overrides);
+  const std::unique_ptr<murk::drivers::SensorSource> source = murk::drivers::OpenRecording(dataset_path, rig);
+  const std::string name = (path.has_filename() ? path : path.parent_path()).stem().string();
   if (out_dir.empty()) out_dir = DefaultOutDir("replay-" + (name.empty() ? std::string("dataset") : name));
-  const nlohmann::ordered_json m = murk::RunReplay(dataset, dataset_path, params, out_dir);
+  const nlohmann::ordered_json m = murk::RunReplay(*source, dataset_path, params, out_dir);
   std::printf("%s/metrics.json: %s\n", out_dir.c_str(), m["status"].get<std::string>().c_str());
   for (const char* key : {"frames_visible", "frames_thermal", "final_position_error_m", "max_position_error_m",
                           "ate_rmse_m", "gravity_error_deg", "gyro_bias_error_rad_s", "estimator_ms_per_frame_mean",
                           "time_offset_ms_visible", "features_inserted", "diverged", "resets"})
     if (!m[key].is_null()) std::printf("  %-28s %s\n", key, m[key].dump().c_str());
-  for (const std::string& c : dataset.unused_cameras())
+  for (const std::string& c : source->unused_cameras())
     std::printf("  (%s not used: the filter has one visible and one thermal camera)\n", c.c_str());
   return m["status"] == "ok" ? 0 : 1;
 }

@@ -176,5 +176,49 @@ TEST_F(Euroc, AnImageOfAnotherDepthIsAnErrorWhenRead) {
                        ": expected a single-channel 8-bit image like the camera's first");
 }
 
+// The writer's files read back to the same numbers, bit for bit: a replay
+// of a recording runs on exactly the calibration the flight's filter had.
+TEST(KalibrYaml, WrittenCalibrationReadsBackExactly) {
+  const fs::path dir = fs::temp_directory_path() / "murk_kalibr_write";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  CameraCalibration c;
+  c.rate_hz = 30.0;
+  c.intrinsics = {320, 256, 380.5875, 380.5875 * (1 + 1e-13), 159.05, 128.45, -0.05, 0.01, 1e-4, -2e-5};
+  c.mount.position_m = {0.137, -0.028, -0.057};
+  c.mount.rotation_rpy_rad = {-0.004, 0.155, -0.005};
+  c.mount.time_offset_s = 0.0123;
+  WriteCameraSensorYaml((dir / "cam.yaml").string(), c, "test");
+  const CameraCalibration r = ReadCameraSensorYaml((dir / "cam.yaml").string());
+  EXPECT_EQ(r.rate_hz, c.rate_hz);
+  EXPECT_EQ(r.intrinsics.width, 320);
+  EXPECT_EQ(r.intrinsics.fy, c.intrinsics.fy);
+  EXPECT_EQ(r.intrinsics.k2, c.intrinsics.k2);
+  EXPECT_EQ(r.intrinsics.p2, c.intrinsics.p2);
+  EXPECT_EQ(r.mount.position_m, c.mount.position_m);
+  EXPECT_EQ(r.mount.rotation_rpy_rad, c.mount.rotation_rpy_rad);
+  EXPECT_EQ(r.mount.time_offset_s, c.mount.time_offset_s);
+
+  ImuNoiseParams imu;
+  imu.gyro_noise_density_rad_s_rthz = 1.0 / 3.0;
+  WriteImuSensorYaml((dir / "imu.yaml").string(), imu, "test");
+  const ImuNoiseParams ri = ReadImuSensorYaml((dir / "imu.yaml").string());
+  EXPECT_EQ(ri.gyro_noise_density_rad_s_rthz, imu.gyro_noise_density_rad_s_rthz);
+  EXPECT_EQ(ri.accel_random_walk_m_s3_rthz, imu.accel_random_walk_m_s3_rthz);
+
+  // A murk_mount edited away from T_BS is refused, naming the key.
+  std::ifstream in(dir / "cam.yaml");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::ofstream((dir / "edited.yaml").string())
+      << text.substr(0, text.find("  rotation_rpy_rad: [")) << "  rotation_rpy_rad: [0.1, 0.155, -0.005]\n";
+  try {
+    ReadCameraSensorYaml((dir / "edited.yaml").string());
+    ADD_FAILURE() << "an inconsistent murk_mount was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("edited.yaml:19: murk_mount: disagrees with T_BS"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace murk::drivers

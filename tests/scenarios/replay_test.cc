@@ -20,7 +20,7 @@ TEST(EurocReplay, TheRealStaticClipInitialisesWithTheTruthsGravity) {
   const fs::path out = fs::temp_directory_path() / "murk_replay_test";
   fs::remove_all(out);
   drivers::EurocDataset dataset(data.string());
-  const nlohmann::ordered_json m = RunReplay(dataset, data.string(), LoadReplayParams({}), out.string());
+  const nlohmann::ordered_json m = RunReplay(dataset, data.string(), LoadReplayParams("", {}), out.string());
   std::printf("%s\n", m.dump(1).c_str());
   EXPECT_EQ(m["status"], "ok");
   EXPECT_EQ(m["frames_visible"], 95);
@@ -32,13 +32,13 @@ TEST(EurocReplay, TheRealStaticClipInitialisesWithTheTruthsGravity) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   // A second replay into the same folder is refused; nothing is touched.
   drivers::EurocDataset again(data.string());
-  EXPECT_THROW(RunReplay(again, data.string(), LoadReplayParams({}), out.string()), ConfigError);
+  EXPECT_THROW(RunReplay(again, data.string(), LoadReplayParams("", {}), out.string()), ConfigError);
   fs::remove_all(out);
 }
 
 TEST(EurocReplay, ABadSetNamesTheKey) {
   try {
-    LoadReplayParams({"estimator.ekf.max_landmark=3"});
+    LoadReplayParams("", {"estimator.ekf.max_landmark=3"});
     FAIL();
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("--set estimator.ekf.max_landmark: estimator.ekf.max_landmark: unknown key"),

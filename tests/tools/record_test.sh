@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Recording and replay round trip: a short half-resolution mine_dust flight
+# with --record FORMAT, replayed with murk replay, gives the flight's
+# estimate row for row (bit-identical text) up to the last recorded image,
+# where a replay ends; an EuRoC recording opens in an independent reader
+# (euroc_reader.py: csv, PyYAML, Pillow).  Bad recording options exit 2
+# with one line and leave no folder.
+#   record_test.sh MURK_BINARY SOURCE_DIR FORMAT...
+set -u
+murk="$1"; src="$2"; shift 2
+tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
+failures=0
+half=(--set "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}"
+      --set "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"
+      --set duration_s=8 --set output.video=false)
+fail() { echo "FAIL $*"; failures=$((failures + 1)); }
+
+for format in "$@"; do
+  a="$tmp/$format-A" b="$tmp/$format-B"
+  if ! "$murk" run "$src/scenarios/mine_dust.yaml" "${half[@]}" --record "$format" --out "$a" >/dev/null 2>"$tmp/err"; then
+    fail "$format: the recording flight failed: $(tail -1 "$tmp/err")"; continue
+  fi
+  case "$format" in
+    euroc) data="$a/dataset"
+           /usr/bin/python3 "$src/tests/tools/euroc_reader.py" "$data" || fail "euroc: the independent reader" ;;
+    bag)   data="$a/dataset/murk.bag" ;;
+  esac
+  if ! "$murk" replay "$data" --out "$b" >/dev/null 2>"$tmp/err"; then
+    fail "$format: replay failed: $(tail -1 "$tmp/err")"; continue
+  fi
+  # Row for row over the replay's rows; the flight's rows past them lie
+  # within one visible frame (0.05 s) of the replay's end.
+  /usr/bin/python3 - "$a/estimate.tum" "$b/estimate.tum" <<'PY' || fail "$format: the estimates differ"
+import sys
+a = [l for l in open(sys.argv[1]) if not l.startswith("#")]
+b = [l for l in open(sys.argv[2]) if not l.startswith("#")]
+same = sum(1 for x, y in zip(a, b) if x == y)
+tail = float(a[-1].split()[0]) - float(b[-1].split()[0])
+print(f"estimate: {len(b)} replayed rows, {same} identical; the flight's last {len(a) - len(b)} rows ({tail:.3f} s) after the last image")
+sys.exit(0 if len(b) > 1000 and same == len(b) and 0 <= tail <= 0.05 else 1)
+PY
+done
+
+# Bad options: one line, exit 2, no folder.
+"$murk" run "$src/scenarios/mine_dust.yaml" --record tape --out "$tmp/bad" >"$tmp/out" 2>"$tmp/err"
+code=$?
+if [ $code -ne 2 ] || [ "$(wc -l < "$tmp/err")" -ne 1 ] || ! grep -q "output.record" "$tmp/err" || [ -e "$tmp/bad" ]; then
+  fail "--record tape: exit $code: $(cat "$tmp/err")"
+else echo "ok   --record tape: $(cat "$tmp/err")"; fi
+"$murk" replay "$src/tests" --calib "$tmp/rig.yaml" --out "$tmp/bad" >"$tmp/out" 2>"$tmp/err"
+code=$?
+if [ $code -ne 2 ] || [ "$(wc -l < "$tmp/err")" -ne 1 ] || [ -e "$tmp/bad" ]; then
+  fail "replay --calib on a folder: exit $code: $(cat "$tmp/err")"
+else echo "ok   replay --calib on a folder: $(cat "$tmp/err")"; fi
+
+[ $failures -eq 0 ] && echo "record: all passed" || { echo "record: $failures failed"; exit 1; }
