@@ -93,6 +93,11 @@ EurocDataset::EurocDataset(const std::string& path) {
     const fs::path dir = root / name;
     const std::vector<CsvRow> rows = ReadCsv(dir / "data.csv", 0);
     auto file_of = [&](const CsvRow& r) { return (dir / "data" / r.name).string(); };
+    if (!fs::is_directory(dir / "data"))
+      throw ConfigError((dir / "data").string() + "/: missing (" + name + "/data.csv lists its images)");
+    if (!fs::is_regular_file(file_of(rows.front())))
+      throw ConfigError((dir / "data.csv").string() + ":" + std::to_string(rows.front().line) + ": " +
+                        file_of(rows.front()) + ": no such image");
     const cv::Mat first = cv::imread(file_of(rows.front()), cv::IMREAD_UNCHANGED);
     if (first.empty())
       throw ConfigError((dir / "data.csv").string() + ":" + std::to_string(rows.front().line) + ": " +

@@ -41,6 +41,29 @@ sys.exit(0 if len(b) > 1000 and same == len(b) and 0 <= tail <= 0.05 else 1)
 PY
 done
 
+# A damaged recording: exit 2, one line naming the file (and line or key),
+# no output folder.  Each case damages a fresh copy of the EuRoC recording.
+bad_replay() { # name, expected stderr text, command damaging "$d"
+  local name="$1" want="$2" damage="$3" d="$tmp/bad-$1"
+  cp -r "$tmp/euroc-A/dataset" "$d"
+  (cd "$d/mav0" && eval "$damage")
+  "$murk" replay "$d" --out "$tmp/out-$name" >/dev/null 2>"$tmp/err"
+  local code=$?
+  if [ $code -ne 2 ] || [ "$(wc -l < "$tmp/err")" -ne 1 ] || ! grep -qF -- "$want" "$tmp/err" || [ -e "$tmp/out-$name" ]; then
+    fail "replay $name: exit $code: $(cat "$tmp/err")"
+  else echo "ok   replay $name: $(cat "$tmp/err")"; fi
+  rm -rf "$d"
+}
+if [ -d "$tmp/euroc-A/dataset" ]; then
+  bad_replay missing_camera_folder "cam0/data/" 'rm -rf cam0/data'
+  bad_replay wrong_png_depth "expected a single-channel 16-bit image" \
+    'f=$(sed -n 3p cam1/data.csv | cut -d, -f2); cp "cam0/data/$(sed -n 2p cam0/data.csv | cut -d, -f2)" "cam1/data/$f"'
+  bad_replay non_monotonic_stamps "imu0/data.csv:4: time stamps must increase" \
+    'sed -i "3{h;d};4{G}" imu0/data.csv'
+  bad_replay broken_sensor_yaml "cam1/sensor.yaml: intrinsics: missing" 'sed -i "/^intrinsics:/d" cam1/sensor.yaml'
+  bad_replay bad_yaml_syntax "cam0/sensor.yaml:" 'echo "rate_hz: [20" >> cam0/sensor.yaml'
+fi
+
 # Bad options: one line, exit 2, no folder.
 "$murk" run "$src/scenarios/mine_dust.yaml" --record tape --out "$tmp/bad" >"$tmp/out" 2>"$tmp/err"
 code=$?
