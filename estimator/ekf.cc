@@ -49,7 +49,8 @@ Ekf::Ekf(const EkfParams& params, const RigCalibration& rig, const ImuNoiseParam
       start_p_W_(start_p_W),
       start_yaw_(start_yaw_rad),
       features_(params, ModelsOf(rig), mask, corners),
-      health_(params) {
+      health_(params),
+      standstill_(params.zero_velocity) {
   noise_.imu = imu;
   noise_.extrinsic_rotation_rad_rts = params.extrinsic_rotation_walk;
   noise_.extrinsic_translation_m_rts = params.extrinsic_translation_walk;
@@ -109,6 +110,9 @@ void Ekf::AdvanceCore(std::int64_t t_ns) {
     imu_buffer_.pop_front();
     const ImuSample held = Held(*last_sample_, sample);
     held_ = held;
+    const double dt = ToSeconds(sample.t_ns - last_sample_->t_ns);
+    imu_window_.Add(sample.omega_B, sample.f_B, dt);
+    for (ImuWindow& w : camera_windows_) w.Add(sample.omega_B, sample.f_B, dt);
     for (auto next = NextImage(); next != queue_.end() && ExposureNs(*next) <= sample.t_ns; next = NextImage()) {
       PropagateTo(ExposureNs(*next), held);
       ProcessImage(*next);
@@ -251,17 +255,22 @@ void Ekf::ProcessImage(const Image& image) {
     cam.last_active_ns = t_ns_;
     const cv::Mat img = MatOf(image);
     const ImagePyramid pyramid(img, params_.patch.last_level + 1, params_.patch.first_level);
+    std::vector<LandmarkPixel> pixels;  // of the updated landmarks, for the standstill detector
     for (int i = 0; i < params_.max_landmarks; ++i) {
       const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];
       if (!l.active || l.camera != c) continue;
       const UpdateOutcome outcome =
           UpdateLandmark(params_, cam.model, i, pyramid, features_.track(i).view, held_.omega_B - x_.b_g, x_, P_);
+      LandmarkPixel pixel{l.id, Eigen::Vector2d::Zero()};
+      const bool seen = outcome == UpdateOutcome::kUpdated && ProjectLandmark(cam.model, l, &pixel.uv);
       features_.Record(i, outcome, x_, P_);
       if (outcome == UpdateOutcome::kUpdated)
         ++report.tracked[static_cast<std::size_t>(c)];
       else
         ++report.rejected;
+      if (seen) pixels.push_back(pixel);
     }
+    DetectStandstill(c, std::move(pixels), &report);
     report.inserted[static_cast<std::size_t>(c)] = features_.Insert(c, img, pyramid, x_, P_);
   }
   cam.tracked_last = report.tracked[static_cast<std::size_t>(c)];
@@ -279,6 +288,27 @@ void Ekf::ProcessImage(const Image& image) {
   report.d_optimality = DOptimality(report.odometry.pose_covariance);
   report.update_ms = ThreadCpuMs() - cpu0;
   reports_.push_back(std::move(report));
+}
+
+void Ekf::DetectStandstill(int camera, std::vector<LandmarkPixel> pixels, FrameReport* report) {
+  ImuWindow& window = camera_windows_[static_cast<std::size_t>(camera)];
+  const StillnessEvidence e = standstill_.AddFrame(camera, std::move(pixels), window, x_.b_g);
+  window.Clear();
+  report->pixel_motion_px = e.pixel_motion_px;
+  const ZeroVelocityParams& zv = params_.zero_velocity;
+  const bool stationary = zv.enabled && standstill_.stationary();
+  if (stationary != stationary_) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "zero-velocity update %s: pixel motion %.3f px over %d landmarks, rate %.4f rad/s, accel std %.3f m/s2",
+                  stationary ? "engaged" : "disengaged", e.pixel_motion_px, e.landmarks, e.rate_rad_s,
+                  e.accel_std_m_s2);
+    Log(t_ns_, text);
+    stationary_ = stationary;
+  }
+  if (stationary) ZeroVelocityUpdate(zv, imu_.gyro_noise_density_rad_s_rthz, imu_window_, x_, P_);
+  report->zero_velocity = stationary;
+  imu_window_.Clear();
 }
 
 void Ekf::ReinitializeInAir(std::int64_t t_ns) {

@@ -17,10 +17,13 @@
 //      error (estimator/patch.h), Mahalanobis gate, patch rejection;
 //   3. landmarks that left the image, failed too often or got an impossible
 //      depth are removed;
-//   4. free slots are filled from the entropy-mask corner candidates, best
+//   4. the standstill detector takes the updated landmarks' pixels and the
+//      IMU samples since the last frame; while the vehicle is stationary,
+//      the zero-velocity update (estimator/zero_velocity.h);
+//   5. free slots are filled from the entropy-mask corner candidates, best
 //      across both cameras (the other camera's from its last frame);
-//   5. a camera silent for longer than max_inactive_s loses its landmarks;
-//   6. divergence checks (non-finite state, speed, position covariance) reset
+//   6. a camera silent for longer than max_inactive_s loses its landmarks;
+//   7. divergence checks (non-finite state, speed, position covariance) reset
 //      the filter, which keeps its pose and goes on.
 // The parts, each in its own file: estimator/state_helper.h (every
 // covariance operation), estimator/initialization.h (the static start),
@@ -47,6 +50,7 @@
 #include "estimator/patch.h"
 #include "estimator/photometric_update.h"
 #include "estimator/propagation.h"
+#include "estimator/zero_velocity.h"
 #include "models/camera_calibration.h"
 #include "models/messages.h"
 
@@ -62,6 +66,8 @@ struct FrameReport {
   std::array<int, kCameras> active{};    // landmarks in the state, per owner camera
   std::array<int, kCameras> inserted{};  // inserted at this frame
   int rejected{0};            // updates refused by the gate or the patch check
+  double pixel_motion_px{0.0};  // median landmark motion since the camera's last frame (zero_velocity.h)
+  bool zero_velocity{false};  // the zero-velocity update was applied
   double d_optimality{0.0};   // det(Σ_pose)^(1/6), the paper's Eq. 4
   double update_ms{0.0};      // CPU time of this frame's processing
 };
@@ -166,6 +172,10 @@ class Ekf {
   Odometry CoreOdometry() const;
   void ProcessImage(const Image& image);
   void DropCamera(int camera, std::int64_t t_ns, const std::string& why);
+  /// Step 4 above: feeds the detector, applies the update while
+  /// stationary, logs when it engages and disengages; clears the IMU
+  /// windows of the update and of the camera.
+  void DetectStandstill(int camera, std::vector<LandmarkPixel> pixels, FrameReport* report);
   /// The health monitor's checks; a divergence resets the filter.
   void CheckHealth(std::int64_t t_ns, int inserted);
   void Log(std::int64_t t_ns, const std::string& text);
@@ -178,6 +188,10 @@ class Ekf {
   double start_yaw_;
   FeatureManager features_;
   HealthMonitor health_;
+  ZeroVelocityDetector standstill_;
+  ImuWindow imu_window_;  // the samples the core went through since the last frame (the update's)
+  std::array<ImuWindow, kCameras> camera_windows_;  // ... since each camera's last frame (the detector's)
+  bool stationary_{false};
 
   bool initialized_{false};
   std::vector<ImuSample> init_samples_;

@@ -4,6 +4,7 @@
 #pragma once
 
 #include "estimator/patch.h"
+#include "estimator/zero_velocity.h"
 #include "models/params.h"
 
 namespace murk::estimator {
@@ -83,6 +84,7 @@ struct EkfParams {
   int established_updates{10};
   int min_established_landmarks{2};
   double max_unestablished_s{1.0};
+  ZeroVelocityParams zero_velocity;           // standstill detection and update (zero_velocity.h)
   EkfCameraParams visible;
   EkfCameraParams thermal{32.0, 12.0, 15.0, 0.1, 2.0, 24.0, 0.5, true};
 
@@ -125,6 +127,7 @@ struct EkfParams {
     v("established_updates", established_updates, InRange(1, 10000));
     v("min_established_landmarks", min_established_landmarks, InRange(0, 200));
     v("max_unestablished_s", max_unestablished_s, Positive());
+    v("zero_velocity", zero_velocity);
     v("visible", visible);
     v("thermal", thermal);
   }

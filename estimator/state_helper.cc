@@ -1,5 +1,6 @@
 #include "estimator/state_helper.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 
@@ -72,6 +73,15 @@ void EkfUpdate(FilterState& x, Eigen::MatrixXd& P, const Eigen::Matrix<double, E
   const Eigen::MatrixXd K = P_Ht * S.inverse();
   x = BoxPlus(x, K * r);
   P.noalias() -= K * S * K.transpose();
+  Symmetrize(P);
+}
+
+void EkfUpdate(FilterState& x, Eigen::MatrixXd& P, const Eigen::MatrixXd& P_Ht, const Eigen::MatrixXd& S,
+               const Eigen::VectorXd& r) {
+  const Eigen::LDLT<Eigen::MatrixXd> S_ldlt(S);
+  const Eigen::MatrixXd K = S_ldlt.solve(P_Ht.transpose()).transpose();
+  x = BoxPlus(x, K * r);
+  P.noalias() -= K * P_Ht.transpose();
   Symmetrize(P);
 }
 

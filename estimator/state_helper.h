@@ -53,6 +53,10 @@ void PropagateMeanAndCovariance(FilterState& x, Eigen::MatrixXd& P, const Eigen:
 void EkfUpdate(FilterState& x, Eigen::MatrixXd& P, const Eigen::Matrix<double, Eigen::Dynamic, 2>& P_Ht,
                const Eigen::Matrix2d& S, const Eigen::Vector2d& r);
 
+/// The same update for a measurement of any dimension m (P_Ht n×m, S m×m, r m).
+void EkfUpdate(FilterState& x, Eigen::MatrixXd& P, const Eigen::MatrixXd& P_Ht, const Eigen::MatrixXd& S,
+               const Eigen::VectorXd& r);
+
 /// Sets the position block's variances to σ² (after a divergence: the pose
 /// is kept but no longer believed).
 void InflatePosition(double sigma_m, Eigen::MatrixXd& P);
