@@ -67,6 +67,7 @@ murk_test(scenarios/estimate_feed_test.cc LIBS murk_scenarios)
 murk_test(scenarios/seed_batch_test.cc LIBS murk_scenarios)
 murk_test(scenarios/trajectory_metrics_test.cc LIBS murk_scenarios)
 murk_test(drivers/euroc_dataset_test.cc LIBS murk_drivers opencv_imgcodecs)
+murk_test(drivers/reorder_buffer_test.cc LIBS murk_drivers)
 murk_test(scenarios/replay_test.cc LIBS murk_scenarios)
 # Real datasets (EuRoC) live outside the repository.
 if(EXISTS "${CMAKE_SOURCE_DIR}/../shared/data")
@@ -76,3 +77,14 @@ else()
 endif()
 set(MURK_DATA_DIR "${murk_default_data}" CACHE PATH "real datasets for the tests (euroc_v1_01_micro, …)")
 target_compile_definitions(scenarios_replay_test PRIVATE MURK_DATA_DIR="${MURK_DATA_DIR}")
+# ROS1 (CI installs it; drivers/CMakeLists.txt finds it): bags and the node.
+if(MURK_HAVE_ROS1)
+  murk_test(drivers/rosbag_test.cc LIBS murk_drivers murk_ros1)
+  add_executable(euroc_to_bag drivers/euroc_to_bag.cc)
+  target_link_libraries(euroc_to_bag PRIVATE murk_drivers)
+  # roscore, murk_ros, rosbag play and record on 127.0.0.1: the node's
+  # odometry against the EuRoC clip's ground truth.
+  add_test(NAME drivers.ros_node COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/ros_node_test.sh"
+           $<TARGET_FILE:murk_ros> $<TARGET_FILE:euroc_to_bag> "${CMAKE_SOURCE_DIR}" "${MURK_DATA_DIR}")
+  set_tests_properties(drivers.ros_node PROPERTIES TIMEOUT 180)
+endif()
