@@ -86,5 +86,5 @@ if(MURK_HAVE_ROS1)
   # odometry against the EuRoC clip's ground truth.
   add_test(NAME drivers.ros_node COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/ros_node_test.sh"
            $<TARGET_FILE:murk_ros> $<TARGET_FILE:euroc_to_bag> "${CMAKE_SOURCE_DIR}" "${MURK_DATA_DIR}")
-  set_tests_properties(drivers.ros_node PROPERTIES TIMEOUT 180)
+  set_tests_properties(drivers.ros_node PROPERTIES TIMEOUT 120)
 endif()

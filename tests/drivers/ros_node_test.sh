@@ -55,7 +55,8 @@ PY
 for _ in $(seq 100); do subscribed && break; sleep 0.2; done
 subscribed || { cat "$tmp/node.log" "$tmp/record.log"; echo "ros_node_test: the node or the recorder did not subscribe"; exit 1; }
 
-rosbag play -q -d 1 "$tmp/bag/murk.bag" >"$tmp/play.log" 2>&1
+# The sensors only: the clip's truth spans the whole sequence (145 s).
+rosbag play -q -d 1 "$tmp/bag/murk.bag" --topics /vectornav/IMU /camera/image_raw >"$tmp/play.log" 2>&1
 sleep 2  # the last messages through the node and into the recording
 kill -INT "$node_pid" "$record_pid"
 wait "$node_pid" || { cat "$tmp/node.log"; echo "ros_node_test: murk_ros failed"; exit 1; }
