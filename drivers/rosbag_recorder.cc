@@ -24,6 +24,7 @@ struct RosbagRecorder::Impl {
 RosbagRecorder::RosbagRecorder(const std::filesystem::path& dir, const SensorCalibration& calibration,
                                const RosbagTopics& topics)
     : impl_(std::make_unique<Impl>()), dir_(dir), calibration_(calibration), topics_(topics) {
+  std::filesystem::create_directories(dir_);
   try {
     impl_->bag.open((dir_ / "murk.bag").string(), rosbag::bagmode::Write);
   } catch (const rosbag::BagException& e) {

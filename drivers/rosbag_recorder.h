@@ -29,7 +29,7 @@ struct RosbagTopics {
 
 class RosbagRecorder : public SensorRecorder {
  public:
-  /// Writes into the existing folder `dir` (staged by the caller).
+  /// Writes into the folder `dir` (created if need be; staged by the caller).
   RosbagRecorder(const std::filesystem::path& dir, const SensorCalibration& calibration,
                  const RosbagTopics& topics = {});
   ~RosbagRecorder() override;
