@@ -80,6 +80,7 @@ sensor_msgs::Image ToMsg(const Image& im, std::uint32_t seq) {
 
 GroundTruthSample FromMsg(const nav_msgs::Odometry& m) {
   GroundTruthSample s;
+  s.biases_known = false;  // Odometry has no field for them
   s.state.t_ns = StampNs(m.header);
   const auto& p = m.pose.pose;
   s.state.p_W_B = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);

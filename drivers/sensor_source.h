@@ -32,11 +32,13 @@ inline std::int64_t StampOf(const SensorMessage& m) {
 
 /// The truth at a time, when a source has it (a motion-capture system, the
 /// simulator): the state (its body rate may be unknown, then zero) and the
-/// IMU's biases (zero when unknown).
+/// IMU's biases, if the source knows them (a bag's nav_msgs/Odometry does
+/// not: `biases_known` false, the biases zero).
 struct GroundTruthSample {
   VehicleState state;
   Eigen::Vector3d gyro_bias{Eigen::Vector3d::Zero()};
   Eigen::Vector3d accel_bias{Eigen::Vector3d::Zero()};
+  bool biases_known{true};
 };
 
 class SensorSource {

@@ -150,7 +150,7 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
       const Odometry o = ekf.Estimate();
       if (const auto g = TruthAt(gt, o.t_ns)) {
         final_error = (o.p_W_B - g->state.p_W_B).norm();
-        gyro_bias_error = (ekf.state().b_g - g->gyro_bias).norm();
+        if (g->biases_known) gyro_bias_error = (ekf.state().b_g - g->gyro_bias).norm();
       }
       for (std::size_t k = 1; k < gt.size(); ++k)
         if (gt[k].state.t_ns >= ToNanoseconds(estimate.front().t_s) && gt[k].state.t_ns <= o.t_ns)

@@ -16,7 +16,8 @@
 // (no alignment), ate_rmse_m (posyaw, scenarios/trajectory_metrics.h),
 // drift_percent (null when the truth moved less than 1 m), gravity_error_deg
 // (the angle between the initialised and the true gravity direction in B),
-// gyro_bias_error_rad_s (|b̂_g − b_g| at the end).  Always:
+// gyro_bias_error_rad_s (|b̂_g − b_g| at the end; null when the truth has
+// no biases, as a bag's).  Always:
 // estimator_ms_per_frame_mean, time_offset_ms_<camera> (the final online
 // estimate), features_inserted, diverged, resets, frames per camera.
 #pragma once
