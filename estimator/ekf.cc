@@ -296,7 +296,8 @@ void Ekf::DetectStandstill(int camera, std::vector<LandmarkPixel> pixels, FrameR
   window.Clear();
   report->pixel_motion_px = e.pixel_motion_px;
   const ZeroVelocityParams& zv = params_.zero_velocity;
-  const bool stationary = zv.enabled && standstill_.stationary();
+  if (e.moving(zv.min_landmarks)) has_moved_ = true;
+  const bool stationary = zv.enabled && standstill_.stationary() && !(zv.until_first_motion && has_moved_);
   if (stationary != stationary_) {
     char text[200];
     std::snprintf(text, sizeof text,

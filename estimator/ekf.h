@@ -189,6 +189,7 @@ class Ekf {
   FeatureManager features_;
   HealthMonitor health_;
   ZeroVelocityDetector standstill_;
+  bool has_moved_{false};  // a frame showed motion since initialisation (until_first_motion)
   ImuWindow imu_window_;  // the samples the core went through since the last frame (the update's)
   std::array<ImuWindow, kCameras> camera_windows_;  // ... since each camera's last frame (the detector's)
   bool stationary_{false};

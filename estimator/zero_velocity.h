@@ -25,8 +25,13 @@
 // (half resolution), below what EuRoC's resting MAV jitters (up to
 // 0.54 px); the visible camera's was ≥ 1.1 px.  A steady hover (3–10 mm/s
 // in the simulator) is, to both cameras and the IMU, a standstill as
-// EuRoC's resting MAV's (2–7 mm/s): the detector fires in it, so the update
-// is off by default (docs/estimator.md).
+// EuRoC's resting MAV's (2–7 mm/s): the detector fires in it.  So by
+// default (until_first_motion) the update may engage only until the first
+// frame that shows motion after initialisation — a vehicle standing before
+// take-off, or a dataset that never moves — and never again in that run.
+// It is off in the flight scenarios (on the ground before take-off the
+// visible camera has no landmarks yet, so it would not engage anyway) and
+// on in `murk replay` of a dataset murk did not record (docs/estimator.md).
 //
 // The update while stationary (ZeroVelocityUpdate): the pseudo-measurement
 //   z = [0; ω̄_m] = h(x) + n,   h(x) = [v_W; b_g],
@@ -49,7 +54,8 @@ namespace murk::estimator {
 
 /// `estimator.ekf.zero_velocity` (docs/estimator.md).
 struct ZeroVelocityParams {
-  bool enabled{false};               // off in flight scenarios: it fires in a steady hover (docs/estimator.md)
+  bool enabled{false};               // off in flight scenarios, on in `murk replay` of datasets
+  bool until_first_motion{true};     // only before the vehicle first moves: a hover passes for a standstill
   double max_pixel_motion_px{0.75};  // median landmark displacement between two frames of a camera
   int min_landmarks{3};              // landmarks in both frames for the median to count
   int min_frames{5};                 // consecutive still frames of each camera before it engages
@@ -63,6 +69,7 @@ struct ZeroVelocityParams {
   template <class V>
   void Visit(V& v) {
     v("enabled", enabled);
+    v("until_first_motion", until_first_motion);
     v("max_pixel_motion_px", max_pixel_motion_px, NonNegative());
     v("min_landmarks", min_landmarks, InRange(1, 200));
     v("min_frames", min_frames, InRange(1, 1000));
@@ -112,6 +119,8 @@ struct StillnessEvidence {
   double rate_rad_s{0.0};       // w
   double accel_std_m_s2{0.0};   // s
   bool still{false};            // this frame alone
+  /// Enough landmarks to judge, and they (or the IMU) say it moves.
+  bool moving(int min_landmarks) const { return landmarks >= min_landmarks && !still; }
 };
 
 /// The standstill detector (above): fed every processed frame, it keeps,

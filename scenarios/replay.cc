@@ -58,6 +58,9 @@ ReplayParams LoadReplayParams(const std::string& settings_file, const std::vecto
   }
   for (const std::string& o : overrides) ApplyOverride(doc, o);
   ReplayParams p;
+  // A dataset murk did not record starts at rest (EuRoC's, a handheld
+  // rig's): the standstill update holds it until it first moves.
+  if (settings_file.empty()) p.estimator.ekf.zero_velocity.enabled = true;
   ConfigReader::Read(doc, p);
   return p;
 }

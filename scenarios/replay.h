@@ -46,7 +46,8 @@ struct ReplayParams {
 std::string RecordedSettingsFile(const std::string& dataset_path);
 
 /// The parameters from `settings_file` (a ReplayParams YAML; "" for the
-/// defaults) and then `--set` assignments (estimator.… keys); a bad key or
+/// scenarios' defaults with the zero-velocity update on:
+/// estimator/zero_velocity.h) and then `--set` assignments (estimator.… keys); a bad key or
 /// value → ConfigError naming the file and line, or `--set`.
 ReplayParams LoadReplayParams(const std::string& settings_file, const std::vector<std::string>& overrides);
 

@@ -25,7 +25,7 @@ TEST(EurocReplay, TheRealStaticClipInitialisesWithTheTruthsGravityAndHoldsStill)
   fs::remove_all(out);
   drivers::EurocDataset dataset(data.string());
   const nlohmann::ordered_json m = RunReplay(
-      dataset, data.string(), LoadReplayParams("", {"estimator.ekf.zero_velocity.enabled=true"}), out.string());
+      dataset, data.string(), LoadReplayParams("", {}), out.string());
   std::printf("%s\n", m.dump(1).c_str());
   EXPECT_EQ(m["status"], "ok");
   EXPECT_EQ(m["frames_visible"], 95);
