@@ -93,8 +93,12 @@ if(MURK_HAVE_ROS1)
   add_executable(euroc_to_bag drivers/euroc_to_bag.cc)
   target_link_libraries(euroc_to_bag PRIVATE murk_drivers)
   # roscore, murk_ros, rosbag play and record on 127.0.0.1: the node's
-  # odometry against the EuRoC clip's ground truth.
-  add_test(NAME drivers.ros_node COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/ros_node_test.sh"
-           $<TARGET_FILE:murk_ros> $<TARGET_FILE:euroc_to_bag> "${CMAKE_SOURCE_DIR}" "${MURK_DATA_DIR}")
-  set_tests_properties(drivers.ros_node PROPERTIES TIMEOUT 120)
+  # odometry against the ground truth of the real EuRoC clip and of a bag
+  # recorded from a short simulated flight.
+  foreach(bag euroc sim)
+    add_test(NAME drivers.ros_node_${bag} COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/ros_node_test.sh" ${bag}
+             $<TARGET_FILE:murk_ros> $<TARGET_FILE:euroc_to_bag> $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}"
+             "${MURK_DATA_DIR}")
+    set_tests_properties(drivers.ros_node_${bag} PROPERTIES TIMEOUT 150)
+  endforeach()
 endif()

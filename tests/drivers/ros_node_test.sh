@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # murk_ros on live ROS1 topics, end to end: a real roscore on 127.0.0.1 (a
-# free port), the node, `rosbag play` of a bag made from the EuRoC clip
-# (tests/drivers/euroc_to_bag.cc) and `rosbag record` of what the node
-# publishes; tests/drivers/ros_node_check.py then checks the odometry
-# against the bag's ground truth and the command and health topics.
-#   ros_node_test.sh MURK_ROS EUROC_TO_BAG SOURCE_DIR DATA_DIR
+# free port), the node, `rosbag play` of a bag and `rosbag record` of what
+# the node publishes; tests/drivers/ros_node_check.py then checks the
+# odometry against the bag's ground truth and the command and health topics.
+# The bag: `euroc`, made from the real EuRoC clip (tests/drivers/euroc_to_bag.cc;
+# the vehicle stands still), or `sim`, recorded from a short half-resolution
+# mine_dust flight (murk run --record bag: both cameras, take-off and climb).
+#   ros_node_test.sh euroc|sim MURK_ROS EUROC_TO_BAG MURK SOURCE_DIR DATA_DIR
 # Everything it starts is stopped by PID on exit.
 set -euo pipefail
-node="$1" convert="$2" src="$3" data="${4:-${MURK_DATA_DIR:-/work/shared/data}}"
+source_kind="$1" node="$2" convert="$3" murk="$4" src="$5" data="${6:-${MURK_DATA_DIR:-/work/shared/data}}"
 tmp="$(mktemp -d)"
 pids=()
 cleanup() {
@@ -21,7 +23,17 @@ cleanup() {
 }
 trap cleanup EXIT
 
-"$convert" "$data/euroc_v1_01_micro" "$tmp/bag" --skip-before-truth
+if [ "$source_kind" = sim ]; then
+  "$murk" run "$src/scenarios/mine_dust.yaml" --set duration_s=8 --set output.video=false \
+    --set "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}" \
+    --set "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}" \
+    --record bag --out "$tmp/run" >/dev/null
+  mv "$tmp/run/dataset" "$tmp/bag"
+  topics=(/vectornav/IMU /camera/image_raw /flir_boson/image_raw)
+else
+  "$convert" "$data/euroc_v1_01_micro" "$tmp/bag" --skip-before-truth
+  topics=(/vectornav/IMU /camera/image_raw)
+fi
 
 port="$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')"
 export ROS_MASTER_URI="http://127.0.0.1:$port" ROS_IP=127.0.0.1 ROS_HOME="$tmp/ros_home" ROS_LOG_DIR="$tmp/ros_log"
@@ -55,8 +67,8 @@ PY
 for _ in $(seq 100); do subscribed && break; sleep 0.2; done
 subscribed || { cat "$tmp/node.log" "$tmp/record.log"; echo "ros_node_test: the node or the recorder did not subscribe"; exit 1; }
 
-# The sensors only: the clip's truth spans the whole sequence (145 s).
-rosbag play -q -d 1 "$tmp/bag/murk.bag" --topics /vectornav/IMU /camera/image_raw >"$tmp/play.log" 2>&1
+# The sensors only: the EuRoC clip's truth spans the whole sequence (145 s).
+rosbag play -q -d 1 "$tmp/bag/murk.bag" --topics "${topics[@]}" >"$tmp/play.log" 2>&1
 sleep 2  # the last messages through the node and into the recording
 kill -INT "$node_pid" "$record_pid"
 wait "$node_pid" || { cat "$tmp/node.log"; echo "ros_node_test: murk_ros failed"; exit 1; }
