@@ -95,6 +95,8 @@ if(MURK_HAVE_ROS1)
   # roscore, murk_ros, rosbag play and record on 127.0.0.1: the node's
   # odometry against the ground truth of the real EuRoC clip and of a bag
   # recorded from a short simulated flight.
+  add_test(NAME drivers.field_binary COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/field_binary_test.sh"
+           $<TARGET_FILE:murk_ros>)
   foreach(bag euroc sim)
     add_test(NAME drivers.ros_node_${bag} COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/ros_node_test.sh" ${bag}
              $<TARGET_FILE:murk_ros> $<TARGET_FILE:euroc_to_bag> $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}"
