@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -50,21 +51,14 @@ ConfigDocument LoadConfigDocument(const std::string& file) {
   return doc;
 }
 
-void ApplyOverride(ConfigDocument& doc, const std::string& assignment) {
-  const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw ConfigError("--set " + assignment + ": expected key=value, e.g. sensors.imu.rate_hz=200");
-  const std::string key = assignment.substr(0, eq);
-  const std::string text = assignment.substr(eq + 1);
+namespace {
+
+// Sets `key` (dotted) to `value`, creating the maps on the way; `origin`
+// names where the assignment came from in errors.
+void SetKey(ConfigDocument& doc, const std::string& key, const YAML::Node& value, const std::string& origin) {
   const std::vector<std::string> parts = SplitKey(key);
   for (const auto& p : parts)
-    if (p.empty()) throw ConfigError("--set " + key + ": empty key component");
-  YAML::Node value;
-  try {
-    value = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw ConfigError("--set " + key + ": cannot parse value " + Quote(text) + ": " + e.msg);
-  }
+    if (p.empty()) throw ConfigError(origin + ": " + key + ": empty key component");
   if (!doc.root || doc.root.IsNull()) doc.root = YAML::Node(YAML::NodeType::Map);
   if (!doc.root.IsMap()) throw ConfigError(doc.file + ":1: the top level must be a map of keys");
   // Walk down, creating maps.  yaml-cpp's operator= assigns into the node it
@@ -79,17 +73,50 @@ void ApplyOverride(ConfigDocument& doc, const std::string& assignment) {
       next = YAML::Node(YAML::NodeType::Map);
       node[parts[i]] = next;
     } else if (!next.IsMap()) {
-      throw ConfigError("--set " + key + ": " + walked + " is not a map");
+      throw ConfigError(origin + ": " + key + ": " + walked + " is not a map");
     }
     node.reset(next);
   }
   node[parts.back()] = value;
-  doc.overridden.insert(key);
+  doc.overridden[key] = origin;
+}
+
+}  // namespace
+
+void ApplyOverride(ConfigDocument& doc, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw ConfigError("--set " + assignment + ": expected key=value, e.g. sensors.imu.rate_hz=200");
+  const std::string key = assignment.substr(0, eq);
+  const std::string text = assignment.substr(eq + 1);
+  YAML::Node value;
+  try {
+    value = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError("--set " + key + ": cannot parse value " + Quote(text) + ": " + e.msg);
+  }
+  SetKey(doc, key, value, "--set " + key);
+}
+
+void ApplyOverrideFile(ConfigDocument& doc, const std::string& file) {
+  if (!std::filesystem::is_regular_file(file)) throw ConfigError("--set-file " + file + ": no such file");
+  const ConfigDocument overlay = LoadConfigDocument(file);
+  if (!overlay.root || overlay.root.IsNull()) return;  // an empty overlay sets nothing
+  if (!overlay.root.IsMap()) throw ConfigError(file + ":1: a --set-file must be a map of dotted keys to values");
+  for (auto it = overlay.root.begin(); it != overlay.root.end(); ++it)
+    SetKey(doc, it->first.Scalar(), it->second, file + ":" + std::to_string(it->first.Mark().line + 1));
+}
+
+void ApplyOverrides(ConfigDocument& doc, const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides) {
+    if (!o.empty() && o[0] == '@') ApplyOverrideFile(doc, o.substr(1));
+    else ApplyOverride(doc, o);
+  }
 }
 
 std::string Locate(const ConfigDocument& doc, const std::string& dotted_key) {
-  for (const auto& o : doc.overridden)
-    if (dotted_key == o || dotted_key.rfind(o + ".", 0) == 0) return "--set " + o + ": " + dotted_key;
+  for (const auto& [o, origin] : doc.overridden)
+    if (dotted_key == o || dotted_key.rfind(o + ".", 0) == 0) return origin + ": " + dotted_key;
   YAML::Node node = doc.root;
   int line = 0;
   for (const auto& part : SplitKey(dotted_key)) {
@@ -123,9 +150,8 @@ YAML::Node ConfigReader::Child(const char* key) {
 
 std::string ConfigReader::Where(const YAML::Node& node, const std::string& full) const {
   // A key set on the command line, or inside a value set there.
-  for (const auto& o : doc_.overridden)
-    if (full == o || full.rfind(o + ".", 0) == 0 || full.rfind(o + "[", 0) == 0)
-      return "--set " + o + ": " + full;
+  for (const auto& [o, origin] : doc_.overridden)
+    if (full == o || full.rfind(o + ".", 0) == 0 || full.rfind(o + "[", 0) == 0) return origin + ": " + full;
   const int line = node.Mark().is_null() ? 0 : node.Mark().line + 1;
   return doc_.file + ":" + std::to_string(line) + ": " + full;
 }

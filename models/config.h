@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -32,11 +33,13 @@
 
 namespace murk {
 
-/// One parsed YAML document with its origin, plus the keys overridden by `--set`.
+/// One parsed YAML document with its origin, plus the keys overridden by
+/// `--set` or a `--set-file`, each with where it was set ("--set KEY" or
+/// "FILE:LINE"), for messages.
 struct ConfigDocument {
   YAML::Node root;
-  std::string file;                  // as the user named it, for messages
-  std::set<std::string> overridden;  // dotted keys set on the command line
+  std::string file;                              // as the user named it, for messages
+  std::map<std::string, std::string> overridden;  // dotted key → where it was set
 };
 
 /// Parses a YAML file into a document; missing file or broken YAML → ConfigError.
@@ -45,6 +48,15 @@ ConfigDocument LoadConfigDocument(const std::string& file);
 /// Applies "a.b.c=value" to the document (value parsed as YAML); creates the
 /// maps on the way.  A malformed assignment → ConfigError naming `--set`.
 void ApplyOverride(ConfigDocument& doc, const std::string& assignment);
+
+/// Applies a `--set-file`: a YAML map of dotted keys to values, each as one
+/// `--set` (`estimator.ekf.max_landmarks: 30`), in the file's order; its
+/// errors, and later ones about its keys, name FILE:LINE.
+void ApplyOverrideFile(ConfigDocument& doc, const std::string& file);
+
+/// The command line's overrides in order: "KEY=VALUE" (`--set`) or
+/// "@FILE" (`--set-file FILE`; no key begins with @).
+void ApplyOverrides(ConfigDocument& doc, const std::vector<std::string>& overrides);
 
 /// "file:line: key" for a dotted key of the document ("--set key: key" when set
 /// on the command line), for checks that span several fields.

@@ -56,7 +56,7 @@ ReplayParams LoadReplayParams(const std::string& settings_file, const std::vecto
   } else {
     doc = LoadConfigDocument(settings_file);
   }
-  for (const std::string& o : overrides) ApplyOverride(doc, o);
+  ApplyOverrides(doc, overrides);
   ReplayParams p;
   // A dataset murk did not record starts at rest (EuRoC's, a handheld
   // rig's): the standstill update holds it until it first moves.

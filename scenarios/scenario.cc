@@ -31,7 +31,7 @@ bool HasKey(const ConfigDocument& doc, const char* section, const char* key) {
 
 Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides) {
   ConfigDocument doc = LoadConfigDocument(file);
-  for (const auto& o : overrides) ApplyOverride(doc, o);
+  ApplyOverrides(doc, overrides);
   Scenario s;
   s.file = file;
   // The rig file gives the cameras' defaults; the scenario's own keys under

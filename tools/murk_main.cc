@@ -40,8 +40,8 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: murk run SCENARIO [--out DIR] [--seed N | --seeds 1-5] [--set key=value]... [--threads N] [--check]\n"
-    "                [--record euroc|bag]\n"
+    "usage: murk run SCENARIO [--out DIR] [--seed N | --seeds 1-5] [--set key=value]... [--set-file FILE]...\n"
+    "                [--threads N] [--check] [--record euroc|bag]\n"
     "       murk trials SCENARIO --seeds 1-10 [--compare KEY=A,B]... [--set key=value]... [--jobs N] [--out DIR]\n"
     "       murk render SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
     "       murk mask SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
@@ -158,6 +158,8 @@ ScenarioArgs ParseScenarioArgs(const std::vector<std::string>& args, bool with_t
       r.threads = ParseThreads(TakeValue(args, i));
     } else if (a == "--set") {
       overrides.push_back(TakeValue(args, i));
+    } else if (a == "--set-file") {
+      overrides.push_back("@" + TakeValue(args, i));
     } else if (a.rfind("--", 0) == 0) {
       throw UsageError("unknown option " + a);
     } else if (scenario_file.empty()) {
@@ -331,6 +333,7 @@ int Replay(const std::vector<std::string>& args) {
     if (a == "--out") out_dir = TakeValue(args, i);
     else if (a == "--calib") rig = TakeValue(args, i);
     else if (a == "--set") overrides.push_back(TakeValue(args, i));
+    else if (a == "--set-file") overrides.push_back("@" + TakeValue(args, i));
     else if (a.rfind("--", 0) == 0) throw UsageError("unknown option " + a);
     else if (dataset_path.empty()) dataset_path = a;
     else throw UsageError("unexpected argument " + a);

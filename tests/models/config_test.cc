@@ -95,6 +95,33 @@ TEST(ConfigOverride, SetsNestedKeysAndIsReportedAsSet) {
   EXPECT_THROW(ApplyOverride(bad, "count.x=1"), ConfigError);  // count is not a map
 }
 
+// A --set-file is a list of --set assignments in a file: applied in order
+// with the command line's --set, its keys validated the same way, its
+// errors naming its own file and line.
+TEST(ConfigOverride, ASetFileAppliesItsKeysInOrderAndNamesItsLines) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "murk_set_file_test";
+  std::filesystem::create_directories(dir);
+  const std::string good = (dir / "good.yaml").string(), bad = (dir / "bad.yaml").string();
+  std::ofstream(good) << "# best.yaml\ninner: {mode: b}\ninner.gain: 4\ncount: 5\n";
+  std::ofstream(bad) << "count: 2\ninner.gian: 4\n";
+  ConfigDocument doc = Doc("count: 1\n");
+  ApplyOverrides(doc, {"@" + good, "count=7"});
+  Outer o;
+  ConfigReader::Read(doc, o);
+  EXPECT_DOUBLE_EQ(o.inner.gain, 4.0);
+  EXPECT_EQ(o.inner.mode, "b");
+  EXPECT_EQ(o.count, 7);  // the later --set wins
+  ConfigDocument d2 = Doc("count: 1\n");
+  ApplyOverrides(d2, {"@" + bad});
+  EXPECT_EQ(ReadError(d2).rfind(bad + ":2: inner.gian: unknown key", 0), 0u) << ReadError(d2);
+  ConfigDocument d3 = Doc("count: 1\n");
+  std::ofstream(bad) << "count: 20\n";
+  ApplyOverrides(d3, {"@" + bad});
+  EXPECT_EQ(ReadError(d3).rfind(bad + ":1: count: ", 0), 0u) << ReadError(d3);  // out of range
+  EXPECT_THROW(ApplyOverrides(d3, {"@" + (dir / "nowhere.yaml").string()}), ConfigError);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(ConfigWriter, RoundTripsThroughTheReader) {
   Outer o;
   o.count = 9;

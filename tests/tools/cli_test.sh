@@ -43,6 +43,9 @@ sensors:
 expect_bad broken_yaml "broken_yaml.yaml:5: YAML syntax error" "$head
 mission: {waypoints: ["
 expect_bad bad_set "--set control.controller: control.controller: invalid choice 'lqr'" "$head" --set control.controller=lqr
+printf '# an overlay\ncontrol.controller: lqr\n' > "$tmp/overlay.yaml"
+expect_bad bad_set_file "overlay.yaml:2: control.controller: invalid choice 'lqr'" "$head" --set-file "$tmp/overlay.yaml"
+expect_bad missing_set_file "--set-file $tmp/nowhere.yaml: no such file" "$head" --set-file "$tmp/nowhere.yaml"
 expect_bad bad_seed "--set seed: seed: expected a non-negative integer, got '-3'" "$head" --seed -3
 # An unreachable goal (inside a machine of the obstacle hall): exit 2, one line.
 "$murk" run "$src/scenarios/shop_plan.yaml" --out "$tmp/out_unreachable" \
