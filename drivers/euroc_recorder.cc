@@ -52,7 +52,7 @@ void WriteEurocImuRow(std::FILE* f, const ImuSample& m) {
 
 EurocRecorder::EurocRecorder(const fs::path& dir, const SensorCalibration& calibration)
     : root_(dir / "mav0"), calibration_(calibration) {
-  if (fs::exists(dir)) throw ConfigError(dir.string() + ": already exists (not overwritten)");
+  StagedFolder::RefuseExisting(dir, "recording");
   fs::create_directories(root_ / "imu0");
   imu_ = OpenForWriting(root_ / "imu0" / "data.csv");
   WriteEurocImuHeader(imu_.get());

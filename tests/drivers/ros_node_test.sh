@@ -24,10 +24,8 @@ cleanup() {
 trap cleanup EXIT
 
 if [ "$source_kind" = sim ]; then
-  "$murk" run "$src/scenarios/mine_dust.yaml" --set duration_s=8 --set output.video=false \
-    --set "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}" \
-    --set "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}" \
-    --record bag --out "$tmp/run" >/dev/null
+  "$murk" run "$src/scenarios/mine_dust.yaml" --set-file "$src/tests/data/half_resolution.yaml" \
+    --set duration_s=8 --set output.video=false --record bag --out "$tmp/run" >/dev/null
   mv "$tmp/run/dataset" "$tmp/bag"
   topics=(/vectornav/IMU /camera/image_raw /flir_boson/image_raw)
 else

@@ -1,5 +1,6 @@
 // The suite's short flights fly both cameras at half resolution (a quarter
-// of the pixels: the same scene, the same lenses, four times cheaper).
+// of the pixels: the same scene, the same lenses, four times cheaper): the
+// overlay tests/data/half_resolution.yaml, as a --set-file override.
 #pragma once
 
 #include <string>
@@ -8,10 +9,7 @@
 namespace murk {
 
 inline std::vector<std::string> HalfResolutionCameras() {
-  return {"sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, "
-          "k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}",
-          "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, "
-          "k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"};
+  return {"@" + std::string(MURK_SOURCE_DIR) + "/tests/data/half_resolution.yaml"};
 }
 
 }  // namespace murk

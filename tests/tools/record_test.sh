@@ -10,9 +10,7 @@ set -u
 murk="$1"; src="$2"; shift 2
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 failures=0
-half=(--set "sensors.visible.intrinsics={width: 322, height: 241, fx: 227.5, fy: 227.5, cx: 160.75, cy: 120.25, k1: -0.08, k2: 0.02, p1: 0.0, p2: 0.0}"
-      --set "sensors.thermal.intrinsics={width: 320, height: 256, fx: 382.5, fy: 382.5, cx: 159.75, cy: 127.75, k1: -0.05, k2: 0.0, p1: 0.0, p2: 0.0}"
-      --set duration_s=8 --set output.video=false)
+half=(--set-file "$src/tests/data/half_resolution.yaml" --set duration_s=8 --set output.video=false)
 fail() { echo "FAIL $*"; failures=$((failures + 1)); }
 
 for format in "$@"; do
