@@ -44,6 +44,13 @@ add_test(NAME tools.report COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/report_tes
 # against published examples (tools/trials.py on scipy.stats).
 add_test(NAME tools.trials COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/trials_test.sh"
          $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}")
+# murk sweep and murk tune (tools/sweep.py, tune.py, engines.py) on short
+# flights: on local processes, and on a Dask scheduler with two workers on
+# 127.0.0.1 that the test starts and stops.
+foreach(t sweep tune dask)
+  add_test(NAME tools.${t} COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/${t}_test.sh"
+           $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}")
+endforeach()
 # murk run --record, then murk replay: the flight's estimate again, and an
 # EuRoC recording an independent reader opens (the bag format when this
 # build has ROS1).

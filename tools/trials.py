@@ -23,38 +23,23 @@ The murk binary: $MURK_BINARY, else build/release/tools/murk of this tree
 (`tools/murk trials` builds it and sets it).
 Exit codes: 0 all runs ok, 1 a run failed, 2 bad input.
 """
-import argparse
 import csv
 import datetime
-import glob
 import json
 import math
 import os
-import re
-import shutil
-import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 from scipy import stats
 
+import engines
+from engines import BadInput
+
 DEFAULT_COMPARE = "estimator.entropy_mask.enabled=true,false"
 DOPT_GRID_S = 0.5          # the D-optimality series' sampling
 TRACK_BINS = [0, 1, 2, 3, 5, 9, 17, 33, 65, 129, 257]  # frames; the last bin is open
-
-
-class BadInput(Exception):
-    pass
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """Bad options: one line on stderr and exit 2, as murk's own errors."""
-
-    def error(self, message):
-        sys.stderr.write("murk: trials: %s (see murk trials --help)\n" % message)
-        sys.exit(2)
 
 
 def parse_compare(text):
@@ -68,121 +53,14 @@ def parse_compare(text):
     return key, vals
 
 
-def arm_settings(compares):
-    """The cross product of the compared values: a list of [(key, value)]."""
-    arms = [[]]
-    for key, vals in compares:
-        arms = [a + [(key, v)] for a in arms for v in vals]
-    return arms
-
-
-def arm_folder(setting):
-    name = "+".join("%s=%s" % kv for kv in setting)
-    return re.sub(r"[^A-Za-z0-9._=+-]", "_", name)
-
-
-def check(murk, scenario, overrides, seeds=None):
-    """`murk run --check`: the scenario and every --set, before anything runs;
-    with `seeds` ("1-10"), the seeds as murk reads them."""
-    cmd = [murk, "run", scenario, "--check"] + [x for o in overrides for x in ("--set", o)]
-    if seeds is not None:
-        cmd += ["--seeds", seeds]
-    p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        raise BadInput((p.stderr.strip().splitlines() or ["murk run --check failed"])[0].replace("murk: ", ""))
-    for line in p.stdout.splitlines():
-        if line.startswith("seeds:"):
-            return [int(x) for x in line.split()[1:]]
-    return None
-
-
-class Pool:
-    """At most `jobs` murk processes at a time, with a progress line."""
-
-    def __init__(self, jobs, total, done_before):
-        self.jobs, self.total, self.done = jobs, total, done_before
-        self.running = []  # (process, run, start time, log file)
-        self.durations = []
-        self.failed = []
-        self.tty = sys.stderr.isatty()
-
-    def progress(self):
-        left = self.total - self.done
-        eta = ""
-        if self.durations:
-            s = int(np.mean(self.durations) * math.ceil(left / self.jobs))
-            eta = "   ETA %d:%02d:%02d" % (s // 3600, s // 60 % 60, s % 60)
-        line = "trials: %d of %d runs done, %d running%s" % (self.done, self.total, len(self.running), eta)
-        sys.stderr.write(("\r" + line + "\033[K") if self.tty else line + "\n")
-        sys.stderr.flush()
-
-    def start(self, cmd, run, log_path):
-        log = open(log_path, "w")
-        p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
-        self.running.append((p, run, time.monotonic(), log))
-
-    def wait_one(self):
-        while True:
-            for item in self.running:
-                p, run, t0, log = item
-                code = p.poll()
-                if code is None:
-                    continue
-                log.close()
-                self.running.remove(item)
-                self.done += 1
-                self.durations.append(time.monotonic() - t0)
-                if code != 0 and not os.path.isdir(run["folder"]):
-                    self.failed.append((run, code, log.name))
-                self.progress()
-                return
-            time.sleep(0.5)
-
-    def stop(self):
-        for p, _, _, _ in self.running:
-            p.send_signal(signal.SIGINT)
-        for p, _, _, _ in self.running:
-            p.wait()
-
-
 def run_all(murk, scenario, out, arms, seeds, overrides, jobs):
-    runs, todo = [], []
-    for setting in arms:
-        folder = os.path.join(out, arm_folder(setting))
-        os.makedirs(folder, exist_ok=True)
-        for seed in seeds:
-            run = {"setting": setting, "seed": seed, "folder": os.path.join(folder, "seed-%d" % seed)}
-            runs.append(run)
-            for stale in glob.glob(run["folder"] + ".partial-*"):  # a run that was stopped
-                shutil.rmtree(stale, ignore_errors=True)
-            if not os.path.isdir(run["folder"]):
-                todo.append(run)
+    runs = [{"scenario": scenario, "seed": seed, "setting": setting,
+             "sets": ["output.video=false"] + overrides + ["%s=%s" % kv for kv in setting],
+             "folder": os.path.join(out, engines.setting_folder(setting), "seed-%d" % seed)}
+            for setting in arms for seed in seeds]
+    todo = [r for r in runs if not os.path.isdir(r["folder"])]
     threads = max(1, (os.cpu_count() or 1) // max(1, min(jobs, len(todo))))
-    pool = Pool(jobs, len(runs), len(runs) - len(todo))
-    pool.progress()
-    try:
-        for run in todo:
-            while len(pool.running) >= jobs:
-                pool.wait_one()
-            sets = ["output.video=false"] + overrides + ["%s=%s" % kv for kv in run["setting"]]
-            cmd = [murk, "run", scenario, "--seed", str(run["seed"]), "--out", run["folder"],
-                   "--threads", str(threads)] + [x for s in sets for x in ("--set", s)]
-            pool.start(cmd, run, run["folder"] + ".log")
-        while pool.running:
-            pool.wait_one()
-    except KeyboardInterrupt:
-        pool.stop()
-        sys.stderr.write("\ntrials: stopped; finished runs are kept, a rerun goes on from them\n")
-        raise
-    if pool.tty:
-        sys.stderr.write("\n")
-    for run, code, log in pool.failed:
-        sys.stderr.write("trials: %s seed %d ended with exit %d without a run folder (see %s)\n"
-                         % (arm_folder(run["setting"]), run["seed"], code, log))
-    for run in runs:
-        log = run["folder"] + ".log"
-        if os.path.isdir(run["folder"]) and os.path.exists(log):
-            os.replace(log, os.path.join(run["folder"], "murk.log"))
+    engines.fly(engines.LocalEngine(murk, jobs, threads), runs, "trials")
     return runs
 
 
@@ -250,14 +128,6 @@ def run_record(run):
     return rec
 
 
-def median_iqr(values):
-    v = [x for x in values if x is not None]
-    if not v:
-        return {"median": None, "q1": None, "q3": None, "n": 0}
-    q1, med, q3 = np.percentile(v, [25, 50, 75])
-    return {"median": float(med), "q1": float(q1), "q3": float(q3), "n": len(v)}
-
-
 def tests_between(groups):
     """One-way ANOVA and Kruskal-Wallis between the arms' samples (None
     when fewer than two arms have two values, or every value is equal)."""
@@ -276,17 +146,17 @@ def tests_between(groups):
 
 def summarize(scenario, compares, seeds, runs):
     arms = []
-    for setting in arm_settings(compares):
+    for setting in engines.cross_product(compares):
         recs = [run_record(r) for r in runs if r["setting"] == setting]
-        arm = {"name": arm_folder(setting), "setting": {k: v for k, v in setting}, "runs": recs}
+        arm = {"name": engines.setting_folder(setting), "setting": {k: v for k, v in setting}, "runs": recs}
         flew = [r for r in recs if r.get("features_inserted") is not None]
-        arm["median_features_inserted"] = median_iqr([r["features_inserted"] for r in flew])["median"]
-        arm["features_inserted"] = median_iqr([r["features_inserted"] for r in flew])
-        arm["track_length"] = median_iqr([r["track_length"]["median"] for r in flew])
-        arm["dopt_final"] = median_iqr([r["dopt_final"] for r in flew])
-        arm["final_position_error_m"] = median_iqr([r["final_position_error_m"] for r in flew])
-        arm["drift_percent"] = median_iqr([r["drift_percent"] for r in flew])
-        arm["ate_rmse_m"] = median_iqr([r["ate_rmse_m"] for r in flew])
+        arm["median_features_inserted"] = engines.median_iqr([r["features_inserted"] for r in flew])["median"]
+        arm["features_inserted"] = engines.median_iqr([r["features_inserted"] for r in flew])
+        arm["track_length"] = engines.median_iqr([r["track_length"]["median"] for r in flew])
+        arm["dopt_final"] = engines.median_iqr([r["dopt_final"] for r in flew])
+        arm["final_position_error_m"] = engines.median_iqr([r["final_position_error_m"] for r in flew])
+        arm["drift_percent"] = engines.median_iqr([r["drift_percent"] for r in flew])
+        arm["ate_rmse_m"] = engines.median_iqr([r["ate_rmse_m"] for r in flew])
         arm["statuses"] = {s: sum(1 for r in recs if r["status"] == s) for s in sorted(set(r["status"] for r in recs))}
         arms.append(arm)
     out = {"scenario": scenario, "created": datetime.datetime.now().isoformat(timespec="seconds"),
@@ -353,7 +223,7 @@ def print_summary(t, out):
 
 
 def main(argv):
-    ap = OneLineParser(prog="murk trials")
+    ap = engines.OneLineParser("murk trials", "murk trials --help")
     ap.add_argument("scenario")
     ap.add_argument("--seeds", required=True)
     ap.add_argument("--compare", action="append", default=[])
@@ -362,23 +232,19 @@ def main(argv):
     ap.add_argument("--out")
     ap.add_argument("--no-report", action="store_true")
     a = ap.parse_args(argv)
-    a.murk = os.environ.get("MURK_BINARY") or os.path.join(
-        os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "build", "release", "tools", "murk")
+    a.murk = engines.default_binary()
+    engines.install_termination_handler()
     try:
-        if not os.access(a.murk, os.X_OK):
-            raise BadInput("%s: no murk binary (build it, or run tools/murk trials)" % a.murk)
-        if not os.path.isfile(a.scenario):
-            raise BadInput("%s: no such scenario file" % a.scenario)
-        if not 1 <= a.jobs <= 64:
-            raise BadInput("--jobs %d: expected a whole number from 1 to 64" % a.jobs)
-        seeds = check(a.murk, a.scenario, a.overrides, a.seeds)
+        a.set_files = []
+        engines.check_run_options(a, a.murk)
+        seeds = engines.check(a.murk, a.scenario, a.overrides, a.seeds)
         compares = [parse_compare(c) for c in (a.compare or [DEFAULT_COMPARE])]
         keys = [k for k, _ in compares]
         if len(set(keys)) != len(keys):
             raise BadInput("--compare: a key is compared twice")
-        arms = arm_settings(compares)
+        arms = engines.cross_product(compares)
         for setting in arms:
-            check(a.murk, a.scenario, a.overrides + ["%s=%s" % kv for kv in setting])
+            engines.check(a.murk, a.scenario, a.overrides + ["%s=%s" % kv for kv in setting])
     except BadInput as e:
         sys.stderr.write("murk: %s\n" % e)
         return 2
