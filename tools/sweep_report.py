@@ -24,6 +24,7 @@ from trials_report import save
 PANELS = [("drift_percent", "drift [%]", 2), ("ate_rmse_m", "ATE RMSE [m]", 3),
           ("final_position_error_m", "final error [m]", 3), ("nees_position_mean", "ANEES (position)", 2),
           ("estimator_cpu_fraction", "estimator CPU share", 3)]
+BETTER = {"nees_position_mean": "3 is consistent"}  # the others: lower is better
 
 
 def short_key(key):
@@ -65,7 +66,7 @@ def heatmap(s, out):
         ax.set_yticklabels(rows_v)
         ax.set_xlabel(short_key(keys[1]))
         ax.set_ylabel(short_key(keys[0]))
-        ax.set_title("median %s (lower is better)" % title, fontsize=9)
+        ax.set_title("median %s (%s)" % (title, BETTER.get(metric, "lower is better")), fontsize=9)
         fig.colorbar(im, ax=ax, shrink=0.8)
     fig.suptitle("%s: medians over seeds %s" % (s["scenario"], ", ".join(map(str, s["seeds"]))), fontsize=10)
     fig.tight_layout()
