@@ -192,19 +192,29 @@ std::string TransformYaml(const Eigen::Isometry3d& T) {
 
 }  // namespace
 
+void WriteCameraSensorYaml(const std::string& path, const SensorYamlCamera& c, const std::string& comment,
+                           const std::string& extra) {
+  std::string d;
+  for (std::size_t i = 0; i < c.distortion_coefficients.size(); ++i)
+    d += (i ? ", " : "") + Number(c.distortion_coefficients[i]);
+  WriteText(path, "%YAML:1.0\nsensor_type: camera\ncomment: " + comment + "\n" + TransformYaml(c.T_BS) +
+                      "rate_hz: " + Number(c.rate_hz) + "\nresolution: [" + std::to_string(c.width) + ", " +
+                      std::to_string(c.height) + "]\ncamera_model: pinhole\nintrinsics: [" + Number(c.intrinsics[0]) +
+                      ", " + Number(c.intrinsics[1]) + ", " + Number(c.intrinsics[2]) + ", " +
+                      Number(c.intrinsics[3]) + "]\ndistortion_model: " + c.distortion_model +
+                      "\ndistortion_coefficients: [" + d + "]\n" + extra);
+}
+
 void WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c, const std::string& comment) {
   const CameraIntrinsics& k = c.intrinsics;
-  WriteText(path, "%YAML:1.0\nsensor_type: camera\ncomment: " + comment + "\n" + TransformYaml(c.mount.T_B_C()) +
-                      "rate_hz: " + Number(c.rate_hz) + "\nresolution: [" + std::to_string(k.width) + ", " +
-                      std::to_string(k.height) + "]\ncamera_model: pinhole\nintrinsics: [" + Number(k.fx) + ", " +
-                      Number(k.fy) + ", " + Number(k.cx) + ", " + Number(k.cy) +
-                      "]\ndistortion_model: radial-tangential\ndistortion_coefficients: [" + Number(k.k1) + ", " +
-                      Number(k.k2) + ", " + Number(k.p1) + ", " + Number(k.p2) + "]\ntimeshift_cam_imu: " +
-                      Number(-c.mount.time_offset_s) + "\nmurk_mount:\n  position_m: [" +
-                      Number(c.mount.position_m.x()) + ", " + Number(c.mount.position_m.y()) + ", " +
-                      Number(c.mount.position_m.z()) + "]\n  rotation_rpy_rad: [" +
-                      Number(c.mount.rotation_rpy_rad.x()) + ", " + Number(c.mount.rotation_rpy_rad.y()) + ", " +
-                      Number(c.mount.rotation_rpy_rad.z()) + "]\n");
+  const SensorYamlCamera s{c.mount.T_B_C(), c.rate_hz, k.width, k.height, {k.fx, k.fy, k.cx, k.cy},
+                           "radial-tangential", {k.k1, k.k2, k.p1, k.p2}};
+  WriteCameraSensorYaml(path, s, comment,
+                        "timeshift_cam_imu: " + Number(-c.mount.time_offset_s) + "\nmurk_mount:\n  position_m: [" +
+                            Number(c.mount.position_m.x()) + ", " + Number(c.mount.position_m.y()) + ", " +
+                            Number(c.mount.position_m.z()) + "]\n  rotation_rpy_rad: [" +
+                            Number(c.mount.rotation_rpy_rad.x()) + ", " + Number(c.mount.rotation_rpy_rad.y()) + ", " +
+                            Number(c.mount.rotation_rpy_rad.z()) + "]\n");
 }
 
 void WriteImuSensorYaml(const std::string& path, const ImuNoiseParams& imu, const std::string& comment) {

@@ -17,7 +17,9 @@
 // Errors: ConfigError "FILE:LINE: KEY: what" (FILE: KEY when it is missing).
 #pragma once
 
+#include <array>
 #include <string>
+#include <vector>
 
 #include "models/camera_calibration.h"
 #include "models/imu_spec.h"
@@ -26,6 +28,24 @@ namespace murk::drivers {
 
 CameraCalibration ReadCameraSensorYaml(const std::string& path);
 ImuNoiseParams ReadImuSensorYaml(const std::string& path);
+
+/// A pinhole camera with any of Kalibr's distortion models, as sensor.yaml
+/// holds it: distortion_model "radial-tangential" (k1, k2, p1, p2) or
+/// "equidistant" (k1..k4); what a calibration writes.
+struct SensorYamlCamera {
+  Eigen::Isometry3d T_BS{Eigen::Isometry3d::Identity()};
+  double rate_hz{20.0};
+  int width{0}, height{0};
+  std::array<double, 4> intrinsics{};  // fu, fv, cu, cv [px]
+  std::string distortion_model{"radial-tangential"};
+  std::vector<double> distortion_coefficients;
+};
+
+/// Writes `c` as a sensor.yaml (numbers to 17 significant digits), `extra`
+/// (YAML lines) appended.  ReadCameraSensorYaml takes it back when the
+/// model is radial-tangential.
+void WriteCameraSensorYaml(const std::string& path, const SensorYamlCamera& c, const std::string& comment,
+                           const std::string& extra = "");
 
 /// The other way: `c` (enabled) and `imu` as sensor.yaml files the readers
 /// take back, numbers to 17 significant digits: intrinsics, rate and

@@ -11,19 +11,13 @@ head="world:
   environment: $src/models/worlds/flat_ground.xml
   vehicle: $src/models/vehicles/m100.yaml"
 
+source "$(dirname "${BASH_SOURCE[0]}")/refusal_check.sh"
+
 expect_bad() { # name, expected stderr substring, scenario text, [extra args]
   local name="$1" want="$2" text="$3"; shift 3
   printf '%s\n' "$text" > "$tmp/$name.yaml"
   "$murk" run "$tmp/$name.yaml" --out "$tmp/out_$name" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
-  local code=$? lines
-  lines=$(wc -l < "$tmp/stderr")
-  if [ "$code" -ne 2 ] || [ "$lines" -ne 1 ] || ! grep -qF -- "$want" "$tmp/stderr" ||
-     compgen -G "$tmp/out_$name*" >/dev/null; then
-    echo "FAIL $name: exit $code, $lines stderr lines:"; cat "$tmp/stderr"
-    failures=$((failures + 1))
-  else
-    echo "ok   $name: $(cat "$tmp/stderr")"; passed=$((passed + 1))
-  fi
+  check_refusal "$name" "$want" $? "$tmp/stderr" "$tmp/out_$name"
 }
 
 expect_bad unknown_key "unknown_key.yaml:6: sensors.imu.rate_hzz: unknown key" "$head
@@ -50,13 +44,8 @@ expect_bad bad_seed "--set seed: seed: expected a non-negative integer, got '-3'
 # An unreachable goal (inside a machine of the obstacle hall): exit 2, one line.
 "$murk" run "$src/scenarios/shop_plan.yaml" --out "$tmp/out_unreachable" \
   --set 'mission.goal.position_m=[7.0, 7.5, 1.5]' >/dev/null 2>"$tmp/stderr"; code=$?
-if [ $code -eq 2 ] && [ "$(wc -l < "$tmp/stderr")" -eq 1 ] &&
-   grep -qF "planning from (2.00, 7.50, 1.50) to (7.00, 7.50, 1.50): the goal is inside an obstacle" "$tmp/stderr" &&
-   ! compgen -G "$tmp/out_unreachable*" >/dev/null; then
-  passed=$((passed+1)); echo "ok   unreachable_goal: $(cat "$tmp/stderr")"
-else
-  failures=$((failures+1)); echo "FAIL unreachable_goal: exit $code"; cat "$tmp/stderr"
-fi
+check_refusal unreachable_goal "planning from (2.00, 7.50, 1.50) to (7.00, 7.50, 1.50): the goal is inside an obstacle" \
+  $code "$tmp/stderr" "$tmp/out_unreachable"
 # A scenario file that does not exist.
 "$murk" run "$tmp/nonexistent.yaml" >/dev/null 2>"$tmp/stderr"; code=$?
 if [ $code -eq 2 ] && [ "$(wc -l < "$tmp/stderr")" -eq 1 ]; then passed=$((passed+1)); echo "ok   no_file: $(cat "$tmp/stderr")"; else failures=$((failures+1)); echo "FAIL no_file"; fi
