@@ -4,6 +4,7 @@
 //   murk bench physics|control [--scenario FILE] [--json FILE]
 //   murk eval --gt FILE --est FILE [--align …] [--json FILE] [--plot FILE.png]
 //   murk identify [--vehicle FILE] [--amplitude RAD]
+//   murk calibrate intrinsics|stereo DATASET … (tools/calibrate/calibrate_command.h)
 //
 // Exit codes: 0 success, 1 the run failed (metrics.json says why), 2 bad input.
 #include <malloc.h>
@@ -32,6 +33,7 @@
 #include "scenarios/seed_batch.h"
 #include "sim/mujoco_error.h"
 #include "tools/bench.h"
+#include "tools/calibrate/calibrate_command.h"
 #include "tools/eval_command.h"
 #include "tools/mask_command.h"
 #include "tools/python_script.h"
@@ -52,7 +54,11 @@ constexpr const char* kUsage =
     "       murk replay DATASET|BAG [--calib RIG.yaml] [--out DIR] [--set estimator.key=value]...\n"
     "       murk eval --gt FILE --est FILE [--align none|posyaw|se3|sim3] [--delta D] [--delta-unit m|f]\n"
     "                 [--max-diff S] [--json FILE] [--plot FILE.png]\n"
-    "       murk identify [--vehicle FILE] [--amplitude RAD]\n";
+    "       murk identify [--vehicle FILE] [--amplitude RAD]\n"
+    "       murk calibrate intrinsics DATASET --camera camN --target FILE [--model radtan|equidistant]\n"
+    "                 [--out DIR] [--reference SENSOR.yaml]\n"
+    "       murk calibrate stereo DATASET --cameras cam0,cam1 --target FILE [--model radtan|equidistant]\n"
+    "                 [--out DIR] [--reference SENSOR0.yaml,SENSOR1.yaml]\n";
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -359,6 +365,50 @@ int Replay(const std::vector<std::string>& args) {
   return m["status"] == "ok" ? 0 : 1;
 }
 
+// The comma-separated items of `text` ("cam0,cam1").
+std::vector<std::string> SplitCommas(const std::string& text) {
+  std::vector<std::string> items;
+  std::size_t start = 0;
+  for (std::size_t comma; (comma = text.find(',', start)) != std::string::npos; start = comma + 1)
+    items.push_back(text.substr(start, comma - start));
+  items.push_back(text.substr(start));
+  return items;
+}
+
+// `murk calibrate intrinsics|stereo DATASET …` (tools/calibrate/calibrate_command.h).
+int Calibrate(const std::vector<std::string>& args) {
+  if (args.size() < 2 || (args[1] != "intrinsics" && args[1] != "stereo"))
+    throw UsageError("calibrate needs intrinsics or stereo");
+  const bool stereo = args[1] == "stereo";
+  murk::calibrate::CalibrateOptions o;
+  for (std::size_t i = 2; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == (stereo ? "--cameras" : "--camera")) o.cameras = SplitCommas(TakeValue(args, i));
+    else if (a == "--target") o.target_file = TakeValue(args, i);
+    else if (a == "--out") o.out_dir = TakeValue(args, i);
+    else if (a == "--reference") o.references = SplitCommas(TakeValue(args, i));
+    else if (a == "--model") {
+      const std::string v = TakeValue(args, i);
+      if (v == "radtan") o.model = murk::calibrate::DistortionModel::kRadTan;
+      else if (v == "equidistant") o.model = murk::calibrate::DistortionModel::kEquidistant;
+      else throw UsageError("--model " + v + ": expected radtan or equidistant");
+    } else if (a.rfind("--", 0) == 0) throw UsageError("unknown option " + a);
+    else if (o.dataset.empty()) o.dataset = a;
+    else throw UsageError("unexpected argument " + a);
+  }
+  const std::size_t cameras = stereo ? 2 : 1;
+  if (o.dataset.empty()) throw UsageError("calibrate " + args[1] + " needs a dataset folder");
+  if (o.cameras.size() != cameras || std::count(o.cameras.begin(), o.cameras.end(), "") > 0 ||
+      (stereo && o.cameras[0] == o.cameras[1]))
+    throw UsageError(stereo ? "calibrate stereo needs --cameras camA,camB (two different cameras)"
+                            : "calibrate intrinsics needs --camera camN");
+  if (o.target_file.empty()) throw UsageError("calibrate " + args[1] + " needs --target FILE");
+  if (!o.references.empty() && o.references.size() != cameras)
+    throw UsageError("--reference: expected " + std::to_string(cameras) + " sensor.yaml file(s)");
+  if (o.out_dir.empty()) o.out_dir = DefaultOutDir("calib-" + o.cameras[0] + (stereo ? "-" + o.cameras[1] : ""));
+  return stereo ? murk::calibrate::CalibrateStereo(o) : murk::calibrate::CalibrateIntrinsics(o);
+}
+
 // Step-response identification of the attitude response; prints the
 // vehicle-spec lines the linear MPC reads.
 int Identify(const std::vector<std::string>& args) {
@@ -419,6 +469,7 @@ int main(int argc, char** argv) {
     if (args[0] == "identify") return Identify(args);
     if (args[0] == "eval") return Eval(args);
     if (args[0] == "replay") return Replay(args);
+    if (args[0] == "calibrate") return Calibrate(args);
     throw UsageError("unknown command " + args[0]);
   } catch (const UsageError& e) {
     std::fprintf(stderr, "murk: %s\n%s", e.what(), kUsage);

@@ -1,0 +1,219 @@
+#include "tools/calibrate/target.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "models/params.h"
+
+extern "C" {
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+}
+
+namespace murk::calibrate {
+namespace {
+
+// A target file with its path, for errors naming the file, line and key.
+struct TargetFile {
+  std::string path;
+  YAML::Node root;
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& what, const YAML::Node& at) const {
+    const std::string line = at.IsDefined() && at.Mark().line >= 0 ? ":" + std::to_string(at.Mark().line + 1) : "";
+    throw ConfigError(path + line + ": " + key + ": " + what);
+  }
+  YAML::Node Required(const std::string& key) const {
+    const YAML::Node n = root[key];
+    if (!n) throw ConfigError(path + ": " + key + ": missing (target_type " + Text("target_type") + " needs it)");
+    return n;
+  }
+  std::string Text(const std::string& key) const {
+    const YAML::Node n = root[key];
+    if (!n) throw ConfigError(path + ": " + key + ": missing");
+    if (!n.IsScalar()) Fail(key, "expected a name", n);
+    return n.as<std::string>();
+  }
+  double Positive(const std::string& key) const {
+    const YAML::Node n = Required(key);
+    double v = 0;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      Fail(key, "expected a number, got '" + (n.IsScalar() ? n.Scalar() : std::string("a list or map")) + "'", n);
+    }
+    if (!(v > 0) || !std::isfinite(v)) Fail(key, "must be > 0, got " + n.Scalar(), n);
+    return v;
+  }
+  int Count(const std::string& key, int at_least) const {
+    const YAML::Node n = Required(key);
+    const double v = Positive(key);
+    if (v != std::floor(v) || v < at_least || v > 1000)
+      Fail(key, "expected a whole number from " + std::to_string(at_least) + " to 1000, got " + n.Scalar(), n);
+    return static_cast<int>(v);
+  }
+  // Keys the target type does not know are errors, as in murk's configs.
+  void RejectUnknown(const std::vector<std::string>& known) const {
+    for (const auto& kv : root) {
+      const std::string key = kv.first.as<std::string>();
+      if (std::find(known.begin(), known.end(), key) == known.end())
+        Fail(key, "unknown key for target_type " + Text("target_type"), kv.first);
+    }
+  }
+};
+
+}  // namespace
+
+int Target::corner_count() const { return type == Type::kAprilGrid ? 4 * cols * rows : cols * rows; }
+
+Eigen::Vector3d Target::Point(int id) const {
+  if (type == Type::kCheckerboard) return {(id % cols) * col_spacing_m, (id / cols) * row_spacing_m, 0.0};
+  const int tag = id / 4, j = id % 4;
+  const double d = tag_size_m * (1.0 + tag_spacing), s = tag_size_m;
+  const double x = (tag % cols) * d + ((j == 1 || j == 2) ? s : 0.0);
+  const double y = (tag / cols) * d + ((j == 2 || j == 3) ? s : 0.0);
+  return {x, y, 0.0};
+}
+
+std::string Target::Describe() const {
+  char b[160];
+  if (type == Type::kAprilGrid)
+    std::snprintf(b, sizeof b, "aprilgrid %dx%d, tag %g m, spacing %g", cols, rows, tag_size_m, tag_spacing);
+  else
+    std::snprintf(b, sizeof b, "checkerboard %dx%d inner corners, %g x %g m", cols, rows, col_spacing_m, row_spacing_m);
+  return b;
+}
+
+Target ReadTarget(const std::string& path) {
+  TargetFile f{path, {}};
+  try {
+    f.root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError(path + ": cannot read the target file");
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!f.root.IsMap()) throw ConfigError(path + ":1: a target file must be a map of keys");
+  Target t;
+  const std::string type = f.Text("target_type");
+  if (type == "aprilgrid") {
+    f.RejectUnknown({"target_type", "tagCols", "tagRows", "tagSize", "tagSpacing"});
+    t.type = Target::Type::kAprilGrid;
+    t.cols = f.Count("tagCols", 1);
+    t.rows = f.Count("tagRows", 1);
+    t.tag_size_m = f.Positive("tagSize");
+    t.tag_spacing = f.Positive("tagSpacing");
+  } else if (type == "checkerboard") {
+    f.RejectUnknown({"target_type", "targetCols", "targetRows", "rowSpacingMeters", "colSpacingMeters"});
+    t.type = Target::Type::kCheckerboard;
+    t.cols = f.Count("targetCols", 2);
+    t.rows = f.Count("targetRows", 2);
+    t.row_spacing_m = f.Positive("rowSpacingMeters");
+    t.col_spacing_m = f.Positive("colSpacingMeters");
+  } else {
+    f.Fail("target_type", "'" + type + "': expected aprilgrid or checkerboard", f.root["target_type"]);
+  }
+  return t;
+}
+
+namespace {
+
+// Sub-pixel refinement of `uv` in place; false for corners it moved too far.
+std::vector<bool> RefineCorners(const cv::Mat& grey, std::vector<cv::Point2f>& uv, const DetectionParams& p) {
+  const std::vector<cv::Point2f> before = uv;
+  cv::cornerSubPix(grey, uv, cv::Size(p.subpix_half_window_px, p.subpix_half_window_px), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 40, 0.01));
+  std::vector<bool> ok(uv.size());
+  for (std::size_t i = 0; i < uv.size(); ++i) {
+    const cv::Point2f d = uv[i] - before[i];
+    ok[i] = std::hypot(d.x, d.y) <= p.max_subpix_shift_px && uv[i].x >= p.border_px && uv[i].y >= p.border_px &&
+            uv[i].x <= grey.cols - 1 - p.border_px && uv[i].y <= grey.rows - 1 - p.border_px;
+  }
+  return ok;
+}
+
+Detection DetectAprilGrid(const Target& target, const cv::Mat& grey, const DetectionParams& p) {
+  // Kalibr's AprilGrid tags have a black border two bits wide where
+  // libapriltag's tag36h11 has one: widen the family's geometry (the outer
+  // black edge spans 10 bits, the data bits move in by one).
+  apriltag_family_t* family = tag36h11_create();
+  family->width_at_border = 10;
+  family->total_width = 12;
+  for (uint32_t i = 0; i < family->nbits; ++i) {
+    family->bit_x[i] += 1;
+    family->bit_y[i] += 1;
+  }
+  apriltag_detector_t* detector = apriltag_detector_create();
+  apriltag_detector_add_family(detector, family);
+  detector->nthreads = 1;
+  image_u8_t image{grey.cols, grey.rows, static_cast<int32_t>(grey.step), grey.data};
+
+  // Tag corners p[0..3] wrap counter-clockwise from the tag's bottom left,
+  // the order of Kalibr's corner ids 4i + j.  The grid's small black
+  // squares between the tags' corners make libapriltag's quad fit miss
+  // different tags at different decimations: the union over them, each tag
+  // from the finest decimation that finds it (cornerSubPix refines all).
+  const int tags = target.cols * target.rows;
+  std::vector<bool> have(static_cast<std::size_t>(tags), false);
+  std::vector<int> ids;
+  std::vector<cv::Point2f> uv;
+  for (const float decimation : p.apriltag_decimations) {
+    detector->quad_decimate = decimation;
+    zarray_t* found = apriltag_detector_detect(detector, &image);
+    for (int k = 0; k < zarray_size(found); ++k) {
+      apriltag_detection_t* det = nullptr;
+      zarray_get(found, k, &det);
+      if (det->id >= tags || det->hamming > 0 || have[static_cast<std::size_t>(det->id)]) continue;
+      have[static_cast<std::size_t>(det->id)] = true;
+      for (int j = 0; j < 4; ++j) {
+        ids.push_back(4 * det->id + j);
+        uv.emplace_back(static_cast<float>(det->p[j][0]), static_cast<float>(det->p[j][1]));
+      }
+    }
+    apriltag_detections_destroy(found);
+  }
+  apriltag_detector_destroy(detector);
+  tag36h11_destroy(family);
+
+  Detection d;
+  if (static_cast<int>(std::count(have.begin(), have.end(), true)) < p.min_tags) return d;
+  const std::vector<bool> ok = RefineCorners(grey, uv, p);
+  for (std::size_t i = 0; i < uv.size(); ++i) {
+    if (!ok[i]) continue;
+    d.ids.push_back(ids[i]);
+    d.uv.emplace_back(uv[i].x, uv[i].y);
+  }
+  return d;
+}
+
+Detection DetectCheckerboard(const Target& target, const cv::Mat& grey, const DetectionParams& p) {
+  std::vector<cv::Point2f> uv;
+  Detection d;
+  if (!cv::findChessboardCorners(grey, cv::Size(target.cols, target.rows), uv,
+                                 cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
+    return d;
+  const std::vector<bool> ok = RefineCorners(grey, uv, p);
+  for (std::size_t i = 0; i < uv.size(); ++i)
+    if (!ok[i]) return d;  // a board is all its corners or none (its ids follow the order)
+  for (std::size_t i = 0; i < uv.size(); ++i) {
+    d.ids.push_back(static_cast<int>(i));
+    d.uv.emplace_back(uv[i].x, uv[i].y);
+  }
+  return d;
+}
+
+}  // namespace
+
+Detection Detect(const Target& target, const cv::Mat& grey, const DetectionParams& params) {
+  if (grey.type() != CV_8UC1) throw std::logic_error("calibrate::Detect: expected an 8-bit grey image");
+  return target.type == Target::Type::kAprilGrid ? DetectAprilGrid(target, grey, params)
+                                                 : DetectCheckerboard(target, grey, params);
+}
+
+}  // namespace murk::calibrate
