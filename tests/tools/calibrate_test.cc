@@ -16,6 +16,7 @@
 #include "../estimator/jacobian_check.h"
 #include "models/camera_model.h"
 #include "models/params.h"
+#include "tools/calibrate/image_set.h"
 #include "tools/calibrate/opencv_calibration.h"
 #include "tools/calibrate/projection.h"
 #include "tools/calibrate/rig_calibration.h"
@@ -143,6 +144,41 @@ TEST(Target, FilesAreReadAndTheirErrorsNamed) {
             std::string::npos);
   EXPECT_NE(TargetError("target_type: circles\n").find("target.yaml:1: target_type: 'circles'"), std::string::npos);
   EXPECT_NE(TargetError("tagCols: 6\n").find("target.yaml: target_type: missing"), std::string::npos);
+}
+
+// An EuRoC ASL layout (mav0/camN/data.csv and data/) and an image folder
+// (camN/*.png in numeric order of the stems); a data.csv naming a missing
+// image is refused naming its line.
+TEST(ImageSet, ReadsEurocAndImageFolders) {
+  const fs::path root = fs::temp_directory_path() / "murk_calibrate_test_images";
+  fs::remove_all(root);
+  fs::create_directories(root / "asl" / "mav0" / "cam1" / "data");
+  fs::create_directories(root / "folder" / "cam0");
+  std::ofstream(root / "asl" / "mav0" / "cam1" / "data.csv")
+      << "#timestamp [ns],filename\n1403715273262142976,1403715273262142976.png\n"
+      << "1403715273312143104,1403715273312143104.png\n";
+  for (const char* f : {"1403715273262142976.png", "1403715273312143104.png"})
+    std::ofstream(root / "asl" / "mav0" / "cam1" / "data" / f) << "x";
+  for (const char* f : {"10.jpg", "2.jpg", "1.png", "notes.txt"}) std::ofstream(root / "folder" / "cam0" / f) << "x";
+
+  const std::vector<ImageFile> asl = ListImages((root / "asl").string(), "cam1");
+  ASSERT_EQ(asl.size(), 2u);
+  EXPECT_EQ(asl[0].key, "1403715273262142976");
+  EXPECT_EQ(asl[1].path, (root / "asl" / "mav0" / "cam1" / "data" / "1403715273312143104.png").string());
+  const std::vector<ImageFile> folder = ListImages((root / "folder").string(), "cam0");
+  ASSERT_EQ(folder.size(), 3u);
+  EXPECT_EQ(folder[0].key, "1");
+  EXPECT_EQ(folder[1].key, "2");
+  EXPECT_EQ(folder[2].key, "10");
+
+  std::ofstream(root / "asl" / "mav0" / "cam1" / "data.csv", std::ios::app) << "1403715273362142976,gone.png\n";
+  try {
+    ListImages((root / "asl").string(), "cam1");
+    ADD_FAILURE() << "a missing image was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("data.csv:4: "), std::string::npos) << e.what();
+  }
+  fs::remove_all(root);
 }
 
 // ---- synthetic calibrations ----------------------------------------------------
