@@ -12,6 +12,7 @@
 #include <random>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "../estimator/jacobian_check.h"
 #include "models/camera_model.h"
@@ -144,6 +145,38 @@ TEST(Target, FilesAreReadAndTheirErrorsNamed) {
             std::string::npos);
   EXPECT_NE(TargetError("target_type: circles\n").find("target.yaml:1: target_type: 'circles'"), std::string::npos);
   EXPECT_NE(TargetError("tagCols: 6\n").find("target.yaml: target_type: missing"), std::string::npos);
+}
+
+// A drawn checkerboard (8 × 6 squares of 40 px, slightly blurred): all 7 × 5
+// inner corners, at the squares' meeting points to 0.05 px, their ids in
+// the board's order (one homography maps the target's points onto them).
+TEST(Target, CheckerboardCornersAreFoundInOrder) {
+  cv::Mat grey(480, 640, CV_8UC1, cv::Scalar(255));
+  for (int r = 0; r < 6; ++r)
+    for (int c = 0; c < 8; ++c)
+      if ((r + c) % 2 == 0) cv::rectangle(grey, cv::Rect(100 + 40 * c, 80 + 40 * r, 40, 40), cv::Scalar(0), cv::FILLED);
+  cv::GaussianBlur(grey, grey, cv::Size(5, 5), 1.0);
+  Target t;
+  t.type = Target::Type::kCheckerboard;
+  t.cols = 7;
+  t.rows = 5;
+  t.col_spacing_m = t.row_spacing_m = 0.04;
+  const Detection d = Detect(t, grey);
+  ASSERT_EQ(d.size(), 35u);
+  std::vector<cv::Point2f> board, image;
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    // A corner where four squares meet: between pixels 139 and 140, … (centres at integers).
+    const double u = d.uv[i].x() - 139.5, v = d.uv[i].y() - 119.5;
+    EXPECT_NEAR(u / 40.0, std::round(u / 40.0), 0.05 / 40.0) << "corner " << i << " u " << d.uv[i].x();
+    EXPECT_NEAR(v / 40.0, std::round(v / 40.0), 0.05 / 40.0) << "corner " << i << " v " << d.uv[i].y();
+    const Eigen::Vector3d p = t.Point(d.ids[i]);
+    board.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    image.emplace_back(static_cast<float>(d.uv[i].x()), static_cast<float>(d.uv[i].y()));
+  }
+  const cv::Mat H = cv::findHomography(board, image);
+  std::vector<cv::Point2f> mapped;
+  cv::perspectiveTransform(board, mapped, H);
+  for (std::size_t i = 0; i < mapped.size(); ++i) EXPECT_LT(cv::norm(mapped[i] - image[i]), 0.1) << "corner " << i;
 }
 
 // An EuRoC ASL layout (mav0/camN/data.csv and data/) and an image folder
