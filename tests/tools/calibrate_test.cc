@@ -145,6 +145,7 @@ TEST(Target, FilesAreReadAndTheirErrorsNamed) {
             std::string::npos);
   EXPECT_NE(TargetError("target_type: circles\n").find("target.yaml:1: target_type: 'circles'"), std::string::npos);
   EXPECT_NE(TargetError("tagCols: 6\n").find("target.yaml: target_type: missing"), std::string::npos);
+  for (const char* name : {"good.yaml", "target.yaml"}) fs::remove(fs::temp_directory_path() / ("murk_calibrate_test_" + std::string(name)));
 }
 
 // A drawn checkerboard (8 × 6 squares of 40 px, slightly blurred): all 7 × 5
