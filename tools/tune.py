@@ -319,8 +319,10 @@ def write_results(study, optuna, out, setup, seeds):
             plots.append(("history.png", ax.figure))
         if len(complete) >= 2 and len(setup["space"]) >= 2:
             try:
-                summary["importance"] = dict(optuna.importance.get_param_importances(study))
-                ax = ovm.plot_param_importances(study)
+                # fANOVA fits a random forest: one seeded evaluator for the figures and the plot
+                evaluator = optuna.importance.FanovaImportanceEvaluator(seed=0)
+                summary["importance"] = dict(optuna.importance.get_param_importances(study, evaluator=evaluator))
+                ax = ovm.plot_param_importances(study, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=0))
                 plots.append(("importance.png", ax.figure))
             except (RuntimeError, ValueError) as e:  # e.g. every complete trial has one value
                 summary["importance"] = "not computed: %s" % e

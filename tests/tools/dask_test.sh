@@ -109,4 +109,13 @@ if [ $code -eq 2 ] && [ "$(wc -l < "$tmp/none.err")" -eq 1 ] && grep -q "no Dask
 else
   fail "unreachable scheduler: exit $code"; cat "$tmp/none.err"
 fi
+# murk bench sweep starts and stops its own loopback cluster.
+MURK_BINARY="$murk" "$py" "$src/tools/bench_sweep.py" --runs 2 --duration 2 --json "$tmp/bench.json" >"$tmp/bench.out" 2>"$tmp/bench.err"
+"$py" - "$tmp/bench.json" <<'PY' && ok "bench sweep: $(grep -E 'overhead /|speed-up' "$tmp/bench.out" | tr -s ' ' | tr '\n' ';')" || { fail "bench sweep"; cat "$tmp/bench.err"; }
+import json, sys
+b = json.load(open(sys.argv[1]))
+assert b["runs"] == 2 and len(b["flight_s"]) == len(b["round_trip_s"]) == 2, b
+assert all(r > f > 0 for r, f in zip(b["round_trip_s"], b["flight_s"])), b
+assert 0 < b["overhead_ratio"] < 1 and b["wall_1_worker_s"] > 0 and b["wall_2_workers_s"] > 0, b
+PY
 exit $((failures > 0))
