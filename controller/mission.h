@@ -19,18 +19,21 @@ namespace murk::controller {
 struct Waypoint {
   Eigen::Vector3d position_m{Eigen::Vector3d::Zero()};  // of B, in W
   double hold_s{0.0};                                   // hover time on arrival
+  double yaw_offset_rad{0.0};                           // heading on arrival: the mission's yaw_rad + this
 
   template <class V>
   void Visit(V& v) {
     v("position_m", position_m);
     v("hold_s", hold_s, NonNegative());
+    v("yaw_offset_rad", yaw_offset_rad, InRange(-M_PI, M_PI));
   }
 };
 
 struct MissionParams {
   std::string type{"waypoints"};
   double cruise_speed_mps{1.0};  // waypoints: peak speed; goal: speed limit
-  double yaw_rad{0.0};           // fixed heading
+  double yaw_rad{0.0};           // heading (waypoints: each turns from it by its yaw_offset_rad)
+  double cruise_yaw_rate_rad_s{0.5};  // waypoints: peak yaw rate of a segment that turns
   bool land{true};               // descend to the start height at the end
   double hold_s{2.0};            // figure8, goal: hover after take-off and before landing
   double ground_idle_s{0.0};     // rest on the ground, armed, before take-off (static start for an estimator)
@@ -43,6 +46,7 @@ struct MissionParams {
     v("type", type, OneOf({"waypoints", "figure8", "goal"}));
     v("cruise_speed_mps", cruise_speed_mps, InRange(0.05, 20.0));
     v("yaw_rad", yaw_rad, InRange(-M_PI, M_PI));
+    v("cruise_yaw_rate_rad_s", cruise_yaw_rate_rad_s, InRange(0.05, 5.0));
     v("land", land);
     v("hold_s", hold_s, NonNegative());
     v("ground_idle_s", ground_idle_s, NonNegative());

@@ -1,25 +1,36 @@
 #include "controller/waypoint_trajectory.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace murk::controller {
 
-WaypointTrajectory::WaypointTrajectory(const Eigen::Vector3d& start_W, const MissionParams& mission)
-    : yaw_rad_(mission.yaw_rad) {
-  std::vector<std::pair<Eigen::Vector3d, double>> points;  // (position, hold)
-  if (mission.ground_idle_s > 0) points.emplace_back(start_W, mission.ground_idle_s);
-  for (const auto& w : mission.waypoints) points.emplace_back(w.position_m, w.hold_s);
+WaypointTrajectory::WaypointTrajectory(const Eigen::Vector3d& start_W, const MissionParams& mission) {
+  struct Point {
+    Eigen::Vector3d p_W;
+    double yaw_rad, hold_s;
+  };
+  std::vector<Point> points;
+  const double yaw0 = mission.yaw_rad;
+  if (mission.ground_idle_s > 0) points.push_back({start_W, yaw0, mission.ground_idle_s});
+  for (const auto& w : mission.waypoints) points.push_back({w.position_m, yaw0 + w.yaw_offset_rad, w.hold_s});
   if (mission.land) {
-    const Eigen::Vector3d last = points.empty() ? start_W : points.back().first;
-    points.emplace_back(Eigen::Vector3d(last.x(), last.y(), start_W.z()), 0.0);
+    const Point last = points.empty() ? Point{start_W, yaw0, 0.0} : points.back();
+    points.push_back({Eigen::Vector3d(last.p_W.x(), last.p_W.y(), start_W.z()), last.yaw_rad, 0.0});
   }
   Eigen::Vector3d from = start_W;
-  double t = 0.0;
-  for (const auto& [to, hold] : points) {
-    const double move = 1.875 * (to - from).norm() / mission.cruise_speed_mps;
-    segments_.push_back({from, to, t, move, hold});
-    t += move + hold;
-    from = to;
+  double yaw_from = yaw0, t = 0.0;
+  for (const Point& to : points) {
+    // The heading takes the short way round; a turn on the spot takes time too.
+    const double yaw_to = yaw_from + std::remainder(to.yaw_rad - yaw_from, 2.0 * M_PI);
+    const double move = std::max(1.875 * (to.p_W - from).norm() / mission.cruise_speed_mps,
+                                 1.875 * std::abs(yaw_to - yaw_from) / mission.cruise_yaw_rate_rad_s);
+    segments_.push_back({from, to.p_W, yaw_from, yaw_to, t, move, to.hold_s});
+    t += move + to.hold_s;
+    from = to.p_W;
+    yaw_from = yaw_to;
   }
-  if (segments_.empty()) segments_.push_back({start_W, start_W, 0.0, 0.0, 0.0});
+  if (segments_.empty()) segments_.push_back({start_W, start_W, yaw0, yaw0, 0.0, 0.0, 0.0});
   duration_s_ = t;
 }
 
@@ -28,14 +39,15 @@ TrajectoryPoint WaypointTrajectory::Sample(double t_s) const {
   for (const auto& s : segments_)
     if (t_s >= s.t_start_s) seg = &s;
   TrajectoryPoint out;
-  out.yaw_rad = yaw_rad_;
   const double local = t_s - seg->t_start_s;
   if (seg->move_s <= 0.0 || local >= seg->move_s) {
     out.p_W = seg->to;
+    out.yaw_rad = std::remainder(seg->yaw_to_rad, 2.0 * M_PI);
     return out;
   }
   if (local <= 0.0) {
     out.p_W = seg->from;
+    out.yaw_rad = std::remainder(seg->yaw_from_rad, 2.0 * M_PI);
     return out;
   }
   const double T = seg->move_s, u = local / T;
@@ -48,6 +60,7 @@ TrajectoryPoint WaypointTrajectory::Sample(double t_s) const {
   out.v_W = d * (ds / T);
   out.a_W = d * (dds / (T * T));
   out.j_W = d * (ddds / (T * T * T));
+  out.yaw_rad = std::remainder(seg->yaw_from_rad + (seg->yaw_to_rad - seg->yaw_from_rad) * s, 2.0 * M_PI);
   return out;
 }
 

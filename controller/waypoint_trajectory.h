@@ -5,7 +5,11 @@
 // Segment k from p_a to p_b of length L and duration T = 1.875·L / v_cruise
 // (so that the peak speed is v_cruise), with τ = t/T:
 //   p(t) = p_a + (p_b − p_a)·s(τ),   s(τ) = 10τ³ − 15τ⁴ + 6τ⁵
-// and v, a, j from s', s'', s''' divided by T, T², T³.
+// and v, a, j from s', s'', s''' divided by T, T², T³.  The heading
+// turns from ψ_a to ψ_b (the mission's yaw_rad plus each waypoint's
+// yaw_offset_rad, the short way round) by the same s(τ), and a segment that
+// turns lasts at least T = 1.875·|ψ_b − ψ_a| / ω_cruise, so that its peak
+// yaw rate is at most ω_cruise = cruise_yaw_rate_rad_s.
 #pragma once
 
 #include <Eigen/Core>
@@ -31,10 +35,10 @@ class WaypointTrajectory : public Trajectory {
  private:
   struct Segment {
     Eigen::Vector3d from, to;
+    double yaw_from_rad, yaw_to_rad;
     double t_start_s, move_s, hold_s;
   };
   std::vector<Segment> segments_;
-  double yaw_rad_;
   double duration_s_{0.0};
 };
 

@@ -43,5 +43,28 @@ TEST(WaypointTrajectory, WithoutLandingEndsAtTheLastWaypoint) {
   EXPECT_TRUE(traj.end_W().isApprox(Eigen::Vector3d(4, 4, 1.5)));
 }
 
+TEST(WaypointTrajectory, TurnsToEachWaypointsHeadingTheShortWayAtTheCruiseYawRate) {
+  MissionParams m;
+  m.yaw_rad = 3.0;
+  m.cruise_yaw_rate_rad_s = 0.5;
+  // Up 1 m and turn by +0.4 rad; turn on the spot to 3 - 0.4 + ... across ±π.
+  m.waypoints = {{{0, 0, 1.0}, 1.0, 0.4}, {{0, 0, 1.0}, 1.0, -0.4}};
+  const WaypointTrajectory traj(Eigen::Vector3d(0, 0, 0.0), m);
+  // The take-off is as long as its climb (1.875 s) or its turn (1.5 s);
+  // the turn on the spot 1.875·0.8 / 0.5 = 3 s; then the landing.
+  EXPECT_NEAR(traj.duration_s(), 1.875 + 1.0 + 3.0 + 1.0 + 1.875, 1e-9);
+  EXPECT_NEAR(traj.Sample(0.0).yaw_rad, 3.0, 1e-12);
+  EXPECT_NEAR(traj.Sample(2.5).yaw_rad, 3.4 - 2 * M_PI, 1e-12);  // past π: wrapped
+  EXPECT_NEAR(traj.Sample(6.0).yaw_rad, 2.6, 1e-12);
+  EXPECT_NEAR(traj.Sample(100.0).yaw_rad, 2.6, 1e-12);  // landed with the last heading
+  double peak_rate = 0.0, last = traj.Sample(0.0).yaw_rad;
+  for (double t = 0.001; t <= traj.duration_s(); t += 0.001) {
+    const double yaw = traj.Sample(t).yaw_rad;
+    peak_rate = std::max(peak_rate, std::abs(std::remainder(yaw - last, 2 * M_PI)) / 0.001);
+    last = yaw;
+  }
+  EXPECT_NEAR(peak_rate, 0.5, 1e-3);
+}
+
 }  // namespace
 }  // namespace murk::controller
