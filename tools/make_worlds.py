@@ -11,6 +11,8 @@ Writes, with fixed seeds (the output is committed):
                                    rails, timber sets, pole markers every 10 m
   models/worlds/assets/mine_*.png  the drift's rock heightfields and albedo
   models/worlds/assets/shop_*.png  the hall's concrete albedo
+  models/worlds/calib_room.xml     a lit 10 x 8 x 4 m room with a heated AprilGrid
+                                   (models/targets/aprilgrid_6x6.yaml) on an easel
 Material names are the keys of models/materials/thermal.yaml.
 """
 from pathlib import Path
@@ -225,11 +227,138 @@ def mine_drift():
 """
 
 
+# Libapriltag 3.3's tag36h11 (tag36h11.c): the codes of ids 0-35 and where
+# each of the 36 data bits lies, (column, row) on the 8 x 8 grid of a tag
+# with a one-bit black border, the most significant bit first; a set bit is
+# white (apriltag_to_image).
+TAG36H11_CODES = (
+    0xd7e00984b, 0xdda664ca7, 0xdc4a1c821, 0xe17b470e9, 0xef91d01b1, 0xf429cdd73, 0x5da29225, 0x1106cba43,
+    0x223bed79d, 0x21f51213c, 0x33eb19ca6, 0x3f76eb0f8, 0x469a97414, 0x45dcfe0b0, 0x4a6465f72, 0x51801db96,
+    0x5eb946b4e, 0x68a7cc2ec, 0x6f0ba2652, 0x78765559d, 0x87b83d129, 0x86cc4a5c5, 0x8b64df90f, 0x9c577b611,
+    0xa3810f2f5, 0xaf4d75b83, 0xb59a03fef, 0xbb1096f85, 0xd1b92fc76, 0xd0dd509d2, 0xe2cfda160, 0x2ff497c63,
+    0x47240671b, 0x5047a2e55, 0x635ca87c7, 0x691254166)
+TAG36H11_BIT_X = (1, 2, 3, 4, 5, 2, 3, 4, 3, 6, 6, 6, 6, 6, 5, 5, 5, 4, 6, 5, 4, 3, 2, 5, 4, 3, 4, 1, 1, 1, 1, 1, 2, 2, 2, 3)
+TAG36H11_BIT_Y = (1, 1, 1, 1, 1, 2, 2, 2, 3, 1, 2, 3, 4, 5, 2, 3, 4, 3, 6, 6, 6, 6, 6, 5, 5, 5, 4, 6, 5, 4, 3, 2, 5, 4, 3, 4)
+
+
+def kalibr_tag_cells(tag_id):
+    """The 10 x 10 cells of a Kalibr AprilGrid tag (tag36h11 with a two-bit
+    black border), row 0 at the top: True where black."""
+    black = np.ones((10, 10), dtype=bool)
+    code = TAG36H11_CODES[tag_id]
+    for k in range(36):
+        if code >> (35 - k) & 1:
+            black[TAG36H11_BIT_Y[k] + 1, TAG36H11_BIT_X[k] + 1] = False
+    return black
+
+
+def aprilgrid_rectangles(cols, rows, tag_size, spacing):
+    """The black parts of a Kalibr AprilGrid as rectangles (x0, y0, x1, y1) in
+    the target frame T of tools/calibrate/target.h (origin at tag 0's bottom
+    left corner, x along the columns, y up the rows; tag i at row i // cols,
+    column i % cols, pitch d = tag_size (1 + spacing)): each tag's black
+    cells merged into horizontal runs, and the squares of side
+    spacing * tag_size at every corner of the grid of tags, as
+    kalibr_create_target_pdf draws them."""
+    d, b, g = tag_size * (1 + spacing), tag_size / 10, tag_size * spacing
+    out = []
+    for i in range(cols * rows):
+        x0, y0 = (i % cols) * d, (i // cols) * d
+        cells = kalibr_tag_cells(i)
+        for r in range(10):
+            c = 0
+            while c < 10:
+                if not cells[r, c]:
+                    c += 1
+                    continue
+                e = c
+                while e < 10 and cells[r, e]:
+                    e += 1
+                top = y0 + tag_size - r * b
+                out.append((x0 + c * b, top - b, x0 + e * b, top))
+                c = e
+    for r in range(rows + 1):
+        for c in range(cols + 1):
+            out.append((c * d - g, r * d - g, c * d, r * d))
+    return out
+
+
+def calib_room():
+    """A lit room with a heated AprilGrid on an easel.  The board's white
+    plate and its black pattern are separate geoms of two materials, since
+    the thermal camera's temperature is per material (thermal.yaml:
+    target_black 45 C, target_white 25 C, as a heated board with a painted
+    pattern); the pattern lies 2 mm proud of the plate, without collisions."""
+    Lx, Ly, H = 10.0, 8.0, 4.0
+    cols = rows = 6
+    tag, spacing = 0.25, 0.3  # must match models/targets/aprilgrid_6x6.yaml
+    d, gap = tag * (1 + spacing), tag * spacing
+    width = cols * d - gap
+    lean = np.radians(25.0)  # the easel leans the board back (its top away from -x)
+    # Target frame in W: x to the viewer's right (-y of W) for a viewer
+    # looking along +x, y up the board, z = x × y out of its face.
+    tx = np.array([0.0, -1.0, 0.0])
+    ty = np.array([np.sin(lean), 0.0, np.cos(lean)])
+    centre = np.array([3.0, 0.0, 1.5])
+    origin = centre - tx * width / 2 - ty * width / 2
+    g = []
+    add = g.append
+    add(f'<geom name="floor" type="plane" size="{Lx/2} {Ly/2} 0.1" pos="{Lx/2 - 3} 0 0" material="concrete"/>')
+    add(f'<geom name="ceiling" type="box" size="{Lx/2} {Ly/2} 0.1" pos="{Lx/2 - 3} 0 {H+0.1}" material="wall_paint"/>')
+    add(f'<geom name="wall_w" type="box" size="0.1 {Ly/2} {H/2}" pos="-3.1 0 {H/2}" material="wall_paint"/>')
+    add(f'<geom name="wall_e" type="box" size="0.1 {Ly/2} {H/2}" pos="{Lx - 3 + 0.1} 0 {H/2}" material="wall_paint"/>')
+    add(f'<geom name="wall_n" type="box" size="{Lx/2} 0.1 {H/2}" pos="{Lx/2 - 3} {Ly/2+0.1} {H/2}" material="wall_paint"/>')
+    add(f'<geom name="wall_s" type="box" size="{Lx/2} 0.1 {H/2}" pos="{Lx/2 - 3} {-Ly/2-0.1} {H/2}" material="wall_paint"/>')
+    # The easel: two legs behind the board.
+    foot_x = centre[0] + 0.45
+    for i, y in enumerate((-0.6, 0.6)):
+        add(f'<geom name="easel_leg{i}" type="box" size="0.03 0.03 0.9" pos="{foot_x:.3f} {y} 0.9" material="shelf_metal"/>')
+    board = []
+    m = 2 * gap  # white margin beyond the corner squares
+    w_plate = width + 2 * m
+    board.append(f'<geom name="target_plate" type="box" size="{w_plate/2:.4f} {w_plate/2:.4f} 0.005" '
+                 f'pos="{width/2:.4f} {width/2:.4f} -0.005" material="target_white"/>')
+    for k, (x0, y0, x1, y1) in enumerate(aprilgrid_rectangles(cols, rows, tag, spacing)):
+        board.append(f'<geom name="target_black{k}" type="box" size="{(x1-x0)/2:.5f} {(y1-y0)/2:.5f} 0.001" '
+                     f'pos="{(x0+x1)/2:.5f} {(y0+y1)/2:.5f} 0.001" material="target_black" contype="0" conaffinity="0"/>')
+    xy = " ".join(f"{v:.6f}" for v in np.concatenate([tx, ty]))
+    lights = []
+    lamp = 'dir="0 0 -1" cutoff="70" exponent="1" diffuse="0.9 0.9 0.88" attenuation="0.5 0 0.02" castshadow="false"'
+    for i, (x, y) in enumerate(((0.0, -2.0), (0.0, 2.0), (2.5, -2.0), (2.5, 2.0))):
+        lights.append(f'<light name="lamp{i}" pos="{x} {y} {H-0.3}" {lamp}/>')
+    body = "\n    ".join(g + lights)
+    board_xml = "\n      ".join(board)
+    extra = """
+    <material name="target_white" rgba="0.92 0.92 0.92 1" specular="0"/>
+    <material name="target_black" rgba="0.03 0.03 0.03 1" specular="0"/>"""
+    return f"""<!-- Generated by tools/make_worlds.py: do not edit by hand.
+     A lit room of {Lx:.0f} x {Ly:.0f} x {H:.0f} m (x = -3 ... {Lx-3:.0f} m) with a heated calibration
+     target: a Kalibr AprilGrid of {cols} x {rows} tag36h11 tags, {tag} m, spacing {spacing}
+     (models/targets/aprilgrid_6x6.yaml), centred at {centre.tolist()} facing -x, leaning
+     back {np.degrees(lean):.0f} deg on an easel.  Body "target" is the target frame T of
+     tools/calibrate/target.h.  Black parts: material target_black (45 C), white:
+     target_white (25 C) in models/materials/thermal.yaml. -->
+<mujoco>
+  <visual>
+    <headlight ambient="0.15 0.15 0.15" diffuse="0 0 0" specular="0 0 0"/>
+  </visual>
+  <asset>{texture_assets(extra)}  </asset>
+  <worldbody>
+    {body}
+    <body name="target" pos="{origin[0]:.6f} {origin[1]:.6f} {origin[2]:.6f}" xyaxes="{xy}">
+      {board_xml}
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
 def main():
     (WORLDS / "assets").mkdir(parents=True, exist_ok=True)
     (WORLDS / "machine_shop.xml").write_text(machine_shop())
     (WORLDS / "mine_drift.xml").write_text(mine_drift())
-    print("wrote", WORLDS / "machine_shop.xml", WORLDS / "mine_drift.xml")
+    (WORLDS / "calib_room.xml").write_text(calib_room())
+    print("wrote", WORLDS / "machine_shop.xml", WORLDS / "mine_drift.xml", WORLDS / "calib_room.xml")
 
 
 if __name__ == "__main__":

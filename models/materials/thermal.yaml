@@ -21,3 +21,9 @@ materials:
   - {name: rail_steel, temperature_c: 13.0, emissivity: 0.3, texture_amplitude_K: 0.2, texture_scale_m: 1.0}
   - {name: marker_pole, temperature_c: 14.0, emissivity: 0.9, texture_amplitude_K: 0.2, texture_scale_m: 0.5}
   - {name: marker_tape, temperature_c: 14.0, emissivity: 0.5, texture_amplitude_K: 0.1, texture_scale_m: 0.5}
+  # The heated calibration target of calib_room.xml: a warmed plate whose
+  # black pattern is 20 K warmer than its white face (a heated board, the
+  # usual practice for LWIR calibration; docs/calibration.md), with little
+  # texture so the pattern's edges dominate.
+  - {name: target_black, temperature_c: 45.0, emissivity: 0.95, texture_amplitude_K: 0.1, texture_scale_m: 0.5}
+  - {name: target_white, temperature_c: 25.0, emissivity: 0.95, texture_amplitude_K: 0.1, texture_scale_m: 0.5}
