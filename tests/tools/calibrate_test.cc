@@ -12,6 +12,7 @@
 #include <random>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "../estimator/jacobian_check.h"
@@ -213,6 +214,28 @@ TEST(ImageSet, ReadsEurocAndImageFolders) {
     EXPECT_NE(std::string(e.what()).find("data.csv:4: "), std::string::npos) << e.what();
   }
   fs::remove_all(root);
+}
+
+// A thermal camera's 16-bit counts become the negative 8-bit image (the warm
+// pattern black), stretched between their 0.5 % and 99.5 % quantiles, where
+// OpenCV's IMREAD_GRAYSCALE would keep the top byte: 31 and 34 here.
+TEST(ImageSet, SixteenBitCountsAreStretchedToANegative) {
+  cv::Mat counts(100, 100, CV_16UC1, cv::Scalar(8130));  // the white face, 25 C
+  counts(cv::Rect(0, 0, 50, 100)).setTo(8780);            // the heated pattern, 45 C
+  counts.at<uint16_t>(0, 0) = 16383;                      // a few hot and cold pixels lie
+  counts.at<uint16_t>(99, 99) = 0;                        // beyond the quantiles: saturated
+  const cv::Mat grey = StretchToGrey8(counts);
+  ASSERT_EQ(grey.type(), CV_8UC1);
+  EXPECT_EQ(grey.at<uint8_t>(50, 10), 0);
+  EXPECT_EQ(grey.at<uint8_t>(50, 90), 255);
+  EXPECT_EQ(grey.at<uint8_t>(0, 0), 0);
+  EXPECT_EQ(grey.at<uint8_t>(99, 99), 255);
+
+  const fs::path png = fs::temp_directory_path() / "murk_calibrate_test_counts.png";
+  ASSERT_TRUE(cv::imwrite(png.string(), counts));
+  EXPECT_EQ(cv::norm(ReadGrey8(png.string()), grey, cv::NORM_INF), 0.0);
+  EXPECT_LE(cv::norm(cv::imread(png.string(), cv::IMREAD_GRAYSCALE), cv::NORM_INF), 64.0);
+  fs::remove(png);
 }
 
 // ---- synthetic calibrations ----------------------------------------------------

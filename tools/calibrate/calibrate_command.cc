@@ -51,7 +51,7 @@ CameraViews DetectAll(const std::string& dataset, const std::string& camera, con
   v.images = ListImages(dataset, camera);
   const bool tty = ::isatty(STDERR_FILENO);
   for (std::size_t i = 0; i < v.images.size(); ++i) {
-    const cv::Mat grey = cv::imread(v.images[i].path, cv::IMREAD_GRAYSCALE);
+    const cv::Mat grey = ReadGrey8(v.images[i].path);
     if (grey.empty()) throw ConfigError(v.images[i].path + ": cannot read as an image");
     if (i == 0) {
       v.width = grey.cols;
@@ -205,7 +205,7 @@ std::vector<ViewStats> StatsOfViews(const RigProblem& p, const RigSolution& s, i
 // The image of a view with its corners (green) and their errors ×20 (red).
 void DrawView(const CameraViews& v, const ViewStats& stats, const RigProblem& p, const RigSolution& s, int camera,
               int frame, const fs::path& file) {
-  cv::Mat grey = cv::imread(v.images[stats.image].path, cv::IMREAD_GRAYSCALE), image;
+  cv::Mat grey = ReadGrey8(v.images[stats.image].path), image;
   cv::cvtColor(grey, image, cv::COLOR_GRAY2BGR);
   for (std::size_t i = 0; i < p.observations.size(); ++i) {
     const Observation& o = p.observations[i];

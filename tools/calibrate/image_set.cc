@@ -4,6 +4,10 @@
 #include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "models/params.h"
 
@@ -45,6 +49,31 @@ std::vector<ImageFile> ReadDataCsv(const fs::path& folder) {
 }
 
 }  // namespace
+
+cv::Mat ReadGrey8(const std::string& path) {
+  const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (raw.empty() || raw.type() != CV_16UC1) return cv::imread(path, cv::IMREAD_GRAYSCALE);
+  return StretchToGrey8(raw);
+}
+
+cv::Mat StretchToGrey8(const cv::Mat& raw) {
+  if (raw.type() != CV_16UC1) throw std::logic_error("calibrate::StretchToGrey8: expected a 16-bit grey image");
+  // Quantiles from the histogram of the 16-bit counts.
+  std::vector<int> histogram(65536, 0);
+  for (int r = 0; r < raw.rows; ++r)
+    for (int c = 0; c < raw.cols; ++c) ++histogram[raw.at<uint16_t>(r, c)];
+  const auto quantile = [&](double q) {
+    const double want = q * raw.total();
+    double sum = 0;
+    for (int v = 0; v < 65536; ++v)
+      if ((sum += histogram[static_cast<std::size_t>(v)]) >= want) return v;
+    return 65535;
+  };
+  const int lo = quantile(0.005), hi = std::max(quantile(0.995), lo + 1);
+  cv::Mat grey;
+  raw.convertTo(grey, CV_8U, -255.0 / (hi - lo), 255.0 * hi / (hi - lo));  // hi → 0, lo → 255, saturated beyond
+  return grey;
+}
 
 std::string CameraFolder(const std::string& dataset, const std::string& camera) {
   const fs::path mav0 = fs::path(dataset) / "mav0" / camera;
