@@ -102,6 +102,9 @@ murk_test(tools/calibrate_real_test.cc LIBS murk_calibrate murk_drivers nlohmann
 target_compile_definitions(tools_calibrate_real_test PRIVATE MURK_DATA_DIR="${MURK_DATA_DIR}")
 add_test(NAME tools.calibrate_cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/calibrate_cli_test.sh"
          $<TARGET_FILE:murk> "${MURK_DATA_DIR}")
+# The heated AprilGrid in simulation (scenarios/calib_target.yaml): both
+# cameras' rendered images of it show most tags to the detector.
+murk_test(tools/calib_target_test.cc LIBS murk_scenarios murk_sim murk_calibrate)
 # ROS1 (CI installs it; drivers/CMakeLists.txt finds it): bags and the node.
 if(MURK_HAVE_ROS1)
   murk_test(drivers/rosbag_test.cc LIBS murk_drivers murk_ros1)
