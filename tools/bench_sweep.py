@@ -68,6 +68,13 @@ def flights(k, duration, out):
              "folder": os.path.join(out, "seed-%d" % s)} for s in range(1, k + 1)]
 
 
+def timed_batch(engine, a, out, what):
+    """The wall time of the K flights submitted at once."""
+    t0 = time.monotonic()
+    engines.fly(engine, flights(a.runs, a.duration, out), "bench sweep, " + what)
+    return time.monotonic() - t0
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog="murk bench sweep")
     ap.add_argument("--runs", type=int, default=4)
@@ -91,18 +98,14 @@ def main(argv):
                     raise SystemExit("murk: bench sweep: a flight failed (exit %d)" % o["code"])
                 rtt.append(o["round_trip_s"])
                 own.append(o["seconds"])
-            t0 = time.monotonic()
-            engines.fly(engine, flights(a.runs, a.duration, os.path.join(tmp, "one")), "bench sweep, 1 worker")
-            result["wall_1_worker_s"] = time.monotonic() - t0
+            result["wall_1_worker_s"] = timed_batch(engine, a, os.path.join(tmp, "one"), "1 worker")
             engine.close()
         finally:
             one.stop()
         two = LoopbackCluster(2, tmp)
         try:
             engine = engines.DaskEngine(murk, two.address)
-            t0 = time.monotonic()
-            engines.fly(engine, flights(a.runs, a.duration, os.path.join(tmp, "two")), "bench sweep, 2 workers")
-            result["wall_2_workers_s"] = time.monotonic() - t0
+            result["wall_2_workers_s"] = timed_batch(engine, a, os.path.join(tmp, "two"), "2 workers")
             engine.close()
         finally:
             two.stop()

@@ -84,19 +84,23 @@ def default_binary():
 
 
 def murk_command(murk, run, threads, out):
-    cmd = [murk, "run", run["scenario"], "--seed", str(run["seed"]), "--out", out, "--threads", str(threads)]
-    for s in run["sets"]:
-        cmd += ["--set-file", s[1:]] if s.startswith("@") else ["--set", s]
-    return cmd
+    return [murk, "run", run["scenario"], "--seed", str(run["seed"]), "--out", out,
+            "--threads", str(threads)] + set_args(run["sets"])
+
+
+def set_args(sets):
+    """["key=value", "@FILE", ...] as murk's --set and --set-file options."""
+    args = []
+    for s in sets:
+        args += ["--set-file", s[1:]] if s.startswith("@") else ["--set", s]
+    return args
 
 
 def check(murk, scenario, sets, seeds=None):
     """`murk run --check` of the scenario with `sets` (as murk_command passes
     them), before anything runs: BadInput with murk's own line when murk
     refuses.  With `seeds` ("1-10"), returns the seeds as murk reads them."""
-    run = {"scenario": scenario, "seed": 1, "sets": sets}
-    cmd = murk_command(murk, run, 1, os.devnull)
-    cmd = cmd[:3] + cmd[7:] + ["--check"]  # without --seed, --out and --threads
+    cmd = [murk, "run", scenario, "--check"] + set_args(sets)
     if seeds is not None:
         cmd += ["--seeds", seeds]
     p = subprocess.run(cmd, capture_output=True, text=True)

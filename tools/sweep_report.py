@@ -19,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+import engines
 from trials_report import save
 
 PANELS = [("drift_percent", "drift [%]", 2), ("ate_rmse_m", "ATE RMSE [m]", 3),
@@ -154,10 +155,7 @@ Click a column to sort. Every run's figures: <a href="sweep.csv">sweep.csv</a>; 
 """.format(scenario=html.escape(s["scenario"]), seeds=", ".join(map(str, s["seeds"])),
            grid=html.escape(json.dumps(s["grid"])), head=head, rows="\n".join(rows),
            figures="".join('<p><img src="%s"></p>' % f for f in figures), js=SORT_JS)
-    partial = os.path.join(out, "report.html.partial")
-    with open(partial, "w") as f:
-        f.write(page)
-    os.replace(partial, os.path.join(out, "report.html"))
+    engines.write_atomically(os.path.join(out, "report.html"), page)
 
 
 if __name__ == "__main__":
