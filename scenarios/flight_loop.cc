@@ -254,7 +254,14 @@ StepEvents FlightLoop::Step(bool await_frames) {
   if (contact && !in_contact_) ++collisions_;
   in_contact_ = contact;
   if (imu_tick) {
-    events.imu = imu_.Measure(t_ns, row.truth.state.omega_B, row.truth.f_B);
+    // The gyro's rate at t: MuJoCo's semi-implicit Euler turns the body over
+    // [t, t + h] by ω(t + h)·h, so ω(t) is the rate of [t − h, t] (at t − h/2)
+    // and the mean of ω(t) and ω(t + h) the rate at t.  ω(t) alone would put
+    // the gyro h/2 = 0.5 ms behind the poses the cameras render, which murk
+    // calibrate imu measures.  (The accelerometer's (v(t + h) − v(t))/h is at
+    // t already.)
+    const Eigen::Vector3d omega_B = 0.5 * (row.truth.state.omega_B + world_.State().omega_B);
+    events.imu = imu_.Measure(t_ns, omega_B, row.truth.f_B);
     events.groundtruth = row;
   }
   ++step_;
