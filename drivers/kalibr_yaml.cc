@@ -192,12 +192,26 @@ std::string TransformYaml(const Eigen::Isometry3d& T) {
 
 }  // namespace
 
+namespace {
+
+// `text` as a YAML double-quoted scalar: any comment reads back as written.
+std::string Quoted(const std::string& text) {
+  std::string q = "\"";
+  for (const char ch : text) {
+    if (ch == '"' || ch == '\\') q += '\\';
+    q += ch == '\n' ? ' ' : ch;
+  }
+  return q + "\"";
+}
+
+}  // namespace
+
 void WriteCameraSensorYaml(const std::string& path, const SensorYamlCamera& c, const std::string& comment,
                            const std::string& extra) {
   std::string d;
   for (std::size_t i = 0; i < c.distortion_coefficients.size(); ++i)
     d += (i ? ", " : "") + Number(c.distortion_coefficients[i]);
-  WriteText(path, "%YAML:1.0\nsensor_type: camera\ncomment: " + comment + "\n" + TransformYaml(c.T_BS) +
+  WriteText(path, "%YAML:1.0\nsensor_type: camera\ncomment: " + Quoted(comment) + "\n" + TransformYaml(c.T_BS) +
                       "rate_hz: " + Number(c.rate_hz) + "\nresolution: [" + std::to_string(c.width) + ", " +
                       std::to_string(c.height) + "]\ncamera_model: pinhole\nintrinsics: [" + Number(c.intrinsics[0]) +
                       ", " + Number(c.intrinsics[1]) + ", " + Number(c.intrinsics[2]) + ", " +
@@ -218,7 +232,7 @@ void WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c, 
 }
 
 void WriteImuSensorYaml(const std::string& path, const ImuNoiseParams& imu, const std::string& comment) {
-  WriteText(path, "%YAML:1.0\nsensor_type: imu\ncomment: " + comment + "\n" + TransformYaml(Eigen::Isometry3d::Identity()) +
+  WriteText(path, "%YAML:1.0\nsensor_type: imu\ncomment: " + Quoted(comment) + "\n" + TransformYaml(Eigen::Isometry3d::Identity()) +
                       "rate_hz: " + Number(imu.rate_hz) + "\ngyroscope_noise_density: " +
                       Number(imu.gyro_noise_density_rad_s_rthz) + "\ngyroscope_random_walk: " +
                       Number(imu.gyro_random_walk_rad_s2_rthz) + "\naccelerometer_noise_density: " +

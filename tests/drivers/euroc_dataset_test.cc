@@ -188,7 +188,8 @@ TEST(KalibrYaml, WrittenCalibrationReadsBackExactly) {
   c.mount.position_m = {0.137, -0.028, -0.057};
   c.mount.rotation_rpy_rad = {-0.004, 0.155, -0.005};
   c.mount.time_offset_s = 0.0123;
-  WriteCameraSensorYaml((dir / "cam.yaml").string(), c, "test");
+  // A comment YAML would misread unquoted (": ", quotes, a backslash) reads back.
+  WriteCameraSensorYaml((dir / "cam.yaml").string(), c, "cam1, murk calibrate imu: \"T_BS\" \\ # not a comment");
   const CameraCalibration r = ReadCameraSensorYaml((dir / "cam.yaml").string());
   EXPECT_EQ(r.rate_hz, c.rate_hz);
   EXPECT_EQ(r.intrinsics.width, 320);
@@ -201,7 +202,7 @@ TEST(KalibrYaml, WrittenCalibrationReadsBackExactly) {
 
   ImuNoiseParams imu;
   imu.gyro_noise_density_rad_s_rthz = 1.0 / 3.0;
-  WriteImuSensorYaml((dir / "imu.yaml").string(), imu, "test");
+  WriteImuSensorYaml((dir / "imu.yaml").string(), imu, "imu0: the believed noise");
   const ImuNoiseParams ri = ReadImuSensorYaml((dir / "imu.yaml").string());
   EXPECT_EQ(ri.gyro_noise_density_rad_s_rthz, imu.gyro_noise_density_rad_s_rthz);
   EXPECT_EQ(ri.accel_random_walk_m_s3_rthz, imu.accel_random_walk_m_s3_rthz);
