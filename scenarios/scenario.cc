@@ -5,6 +5,7 @@
 #include <string>
 #include <utility>
 
+#include "drivers/kalibr_yaml.h"
 #include "sim/camera_geometry.h"
 
 namespace murk {
@@ -81,6 +82,20 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
       }
     }
   }
+  // Calibration files: read now, their images the size of the true camera's.
+  const std::pair<const FilePath*, const CameraCalibration*> files[] = {
+      {&p.sensors.calibration.visible, &p.sensors.visible}, {&p.sensors.calibration.thermal, &p.sensors.thermal}};
+  for (std::size_t c = 0; c < 2; ++c) {
+    if (files[c].first->path.empty()) continue;
+    const std::string key = std::string("sensors.calibration.") + (c == 0 ? "visible" : "thermal");
+    const CameraCalibration file = drivers::ReadCameraSensorYaml(files[c].first->path);
+    const CameraIntrinsics &k = file.intrinsics, &truth = files[c].second->intrinsics;
+    if (k.width != truth.width || k.height != truth.height)
+      throw ConfigError(Locate(doc, key) + ": " + files[c].first->path + " is for " + std::to_string(k.width) + "x" +
+                        std::to_string(k.height) + " images, the camera's are " + std::to_string(truth.width) + "x" +
+                        std::to_string(truth.height));
+    s.calibration_files[c] = file;
+  }
   for (const char* cam : {"visible", "thermal"}) {
     const auto& m = std::string(cam) == "visible" ? p.estimator.entropy_mask.visible
                                                   : p.estimator.entropy_mask.thermal;
@@ -132,8 +147,18 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
 
 RigCalibration Scenario::BelievedRig() const {
   const SensorsParams& s = params.sensors;
-  return {BelievedCalibration(s.visible, s.calibration_error.visible),
-          BelievedCalibration(s.thermal, s.calibration_error.thermal)};
+  RigCalibration rig{BelievedCalibration(s.visible, s.calibration_error.visible),
+                     BelievedCalibration(s.thermal, s.calibration_error.thermal)};
+  CameraCalibration* believed[] = {&rig.visible, &rig.thermal};
+  for (std::size_t c = 0; c < 2; ++c) {
+    if (!calibration_files[c]) continue;
+    const bool enabled = believed[c]->enabled;
+    const double rate_hz = believed[c]->rate_hz;
+    *believed[c] = *calibration_files[c];
+    believed[c]->enabled = enabled;
+    believed[c]->rate_hz = rate_hz;
+  }
+  return rig;
 }
 
 ImuNoiseParams Scenario::BelievedImu() const {

@@ -2,6 +2,9 @@
 // command-line overrides, validated before anything runs.
 #pragma once
 
+#include <array>
+#include <optional>
+
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -28,13 +31,32 @@
 
 namespace murk {
 
+/// The filter's calibration of a camera from a file: a sensor.yaml in the
+/// EuRoC/Kalibr convention (drivers/kalibr_yaml.h: intrinsics, radial-
+/// tangential distortion, T_BS, timeshift_cam_imu), e.g. what
+/// `murk calibrate imu` writes.  A camera named here is believed as its file
+/// says, in place of the true rig with calibration_error (which then does
+/// not apply to it); its rate and whether it is on stay the scenario's.
+struct CalibrationFilesParams {
+  FilePath visible;
+  FilePath thermal;
+
+  template <class V>
+  void Visit(V& v) {
+    v("visible", visible);
+    v("thermal", thermal);
+  }
+};
+
 struct SensorsParams {
   ImuNoiseParams imu;
   FilePath rig;  // camera rig file; empty: no cameras
   VisibleCameraParams visible;  // defaults from the rig; keys here override it
   ThermalCameraParams thermal;
-  // What the filter believes differs from the above (the truth the simulator uses).
+  // What the filter believes differs from the above (the truth the simulator
+  // uses): by these errors, or as calibration files say.
   CalibrationErrorParams calibration_error;
+  CalibrationFilesParams calibration;
 
   template <class V>
   void Visit(V& v) {
@@ -43,6 +65,7 @@ struct SensorsParams {
     v("visible", visible);
     v("thermal", thermal);
     v("calibration_error", calibration_error);
+    v("calibration", calibration);
   }
 };
 
@@ -167,8 +190,11 @@ struct Scenario {
   std::string file;
 
   CameraRig rig() const { return {params.sensors.visible, params.sensors.thermal}; }
-  /// The calibration the filter reads: the true rig with sensors.calibration_error.
+  /// The calibration the filter reads: the true rig with
+  /// sensors.calibration_error, or sensors.calibration's files.
   RigCalibration BelievedRig() const;
+  /// sensors.calibration's files as read (visible, thermal; empty: none).
+  std::array<std::optional<CameraCalibration>, 2> calibration_files;
   /// The IMU noise the filter reads: the true one × calibration_error.imu_noise_scale.
   ImuNoiseParams BelievedImu() const;
 };

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include "drivers/kalibr_yaml.h"
+
 namespace murk {
 namespace {
 
@@ -142,6 +144,50 @@ TEST(Scenario, HoverLoadsWithOverridesAndRoundTrips) {
   const Scenario back = LoadScenario(path, {});
   EXPECT_EQ(EffectiveConfigYaml(back.params), EffectiveConfigYaml(s.params));
   fs::remove(path);
+}
+
+// sensors.calibration: the filter believes a camera as its sensor.yaml says
+// (not the truth with calibration_error); its rate and on/off stay the
+// scenario's; a file for other images, or none, is refused.
+TEST(Scenario, CalibrationFilesReplaceTheBelievedCamera) {
+  const std::string base = kRoot + "/scenarios/mine_dust.yaml";
+  const Scenario truth = LoadScenario(base, {});
+  CameraCalibration file = truth.params.sensors.thermal;
+  file.intrinsics.fx = 771.5;
+  file.intrinsics.cy = 254.0;
+  file.mount.rotation_rpy_rad = Eigen::Vector3d(0.002, 0.148, -0.001);
+  file.mount.time_offset_s = 0.0149;
+  file.rate_hz = 7.0;  // not the scenario's 30 Hz: ignored
+  const std::string path = (fs::temp_directory_path() / "murk_calibration_cam1.yaml").string();
+  drivers::WriteCameraSensorYaml(path, file, "test");
+
+  const Scenario s = LoadScenario(base, {"sensors.calibration.thermal=" + path});
+  const RigCalibration believed = s.BelievedRig(), scripted = truth.BelievedRig();
+  EXPECT_DOUBLE_EQ(believed.thermal.intrinsics.fx, 771.5);
+  EXPECT_DOUBLE_EQ(believed.thermal.intrinsics.cy, 254.0);
+  EXPECT_LT((believed.thermal.mount.rotation_rpy_rad - file.mount.rotation_rpy_rad).norm(), 1e-12);
+  EXPECT_NEAR(believed.thermal.mount.time_offset_s, 0.0149, 1e-15);
+  EXPECT_DOUBLE_EQ(believed.thermal.rate_hz, truth.params.sensors.thermal.rate_hz);
+  EXPECT_TRUE(believed.thermal.enabled);
+  // The visible camera, without a file, keeps mine_dust's scripted errors.
+  EXPECT_DOUBLE_EQ(believed.visible.intrinsics.fx, scripted.visible.intrinsics.fx);
+  EXPECT_NE(believed.visible.intrinsics.fx, truth.params.sensors.visible.intrinsics.fx);
+  // And the simulator's truth is untouched.
+  EXPECT_DOUBLE_EQ(s.params.sensors.thermal.intrinsics.fx, truth.params.sensors.thermal.intrinsics.fx);
+
+  // A calibration of the visible camera's images given for the thermal one.
+  const std::string visible_path = (fs::temp_directory_path() / "murk_calibration_cam0.yaml").string();
+  drivers::WriteCameraSensorYaml(visible_path, truth.params.sensors.visible, "test");
+  try {
+    LoadScenario(base, {"sensors.calibration.thermal=" + visible_path});
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "--set sensors.calibration.thermal: sensors.calibration.thermal: " + visible_path +
+                                         " is for 644x482 images, the camera's are 640x512");
+  }
+  EXPECT_THROW(LoadScenario(base, {"sensors.calibration.visible=/nonexistent/cam0.yaml"}), ConfigError);
+  fs::remove(path);
+  fs::remove(visible_path);
 }
 
 }  // namespace
