@@ -76,12 +76,18 @@ fs::path DatasetRoot(const fs::path& path) {
 
 }  // namespace
 
+std::vector<ImuSample> ReadEurocImu(const std::string& path) {
+  std::vector<ImuSample> imu;
+  for (const CsvRow& r : ReadCsv(DatasetRoot(path) / "imu0" / "data.csv", 6))
+    imu.push_back({r.t_ns, Eigen::Vector3d(r.values[0], r.values[1], r.values[2]),
+                   Eigen::Vector3d(r.values[3], r.values[4], r.values[5])});
+  return imu;
+}
+
 EurocDataset::EurocDataset(const std::string& path) {
   const fs::path root = DatasetRoot(path);
   calibration_.imu = ReadImuSensorYaml((root / "imu0" / "sensor.yaml").string());
-  for (const CsvRow& r : ReadCsv(root / "imu0" / "data.csv", 6))
-    imu_.push_back({r.t_ns, Eigen::Vector3d(r.values[0], r.values[1], r.values[2]),
-                    Eigen::Vector3d(r.values[3], r.values[4], r.values[5])});
+  imu_ = ReadEurocImu(path);
 
   calibration_.rig.visible.enabled = false;
   calibration_.rig.thermal.enabled = false;

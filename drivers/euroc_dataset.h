@@ -23,6 +23,10 @@
 
 namespace murk::drivers {
 
+/// The IMU samples of an EuRoC dataset (imu0/data.csv, checked as the
+/// dataset's constructor checks it), for tools that need the IMU alone.
+std::vector<ImuSample> ReadEurocImu(const std::string& path);
+
 class EurocDataset : public SensorSource {
  public:
   explicit EurocDataset(const std::string& path);

@@ -98,13 +98,17 @@ target_compile_definitions(scenarios_replay_test PRIVATE MURK_DATA_DIR="${MURK_D
 # calibrations; the real EuRoC calibration images against the published
 # calibration; and the command on bad input (exit 2, one line, no folder).
 murk_test(tools/calibrate_test.cc LIBS murk_calibrate murk_models opencv_calib3d opencv_imgcodecs)
+murk_test(tools/imu_calibration_test.cc LIBS murk_calibrate murk_models)
 murk_test(tools/calibrate_real_test.cc LIBS murk_calibrate murk_drivers nlohmann_json::nlohmann_json)
 target_compile_definitions(tools_calibrate_real_test PRIVATE MURK_DATA_DIR="${MURK_DATA_DIR}")
 add_test(NAME tools.calibrate_cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/calibrate_cli_test.sh"
          $<TARGET_FILE:murk> "${MURK_DATA_DIR}")
 # The heated AprilGrid in simulation (scenarios/calib_target.yaml): both
-# cameras' rendered images of it show most tags to the detector.
+# cameras' rendered images of it show most tags to the detector; and
+# calibrate stereo and imu on recordings of it find the truth.
 murk_test(tools/calib_target_test.cc LIBS murk_scenarios murk_sim murk_calibrate)
+add_test(NAME tools.calibrate_sim COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/calibrate_sim_test.sh"
+         $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}")
 # ROS1 (CI installs it; drivers/CMakeLists.txt finds it): bags and the node.
 if(MURK_HAVE_ROS1)
   murk_test(drivers/rosbag_test.cc LIBS murk_drivers murk_ros1)

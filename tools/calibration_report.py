@@ -16,6 +16,14 @@ dv_px, inlier) and views.csv; writes
                     reference's figures, the plots, the per-view RMS and the
                     worst views (worst_view_*.png, drawn by murk)
 
+or, for `murk calibrate imu` (calibration.json with R_B_C, and rates.csv:
+stamp_ns, the camera's rates in the IMU frame, the gyro's at the solution),
+
+    rates.png       per IMU axis, the camera's rate against the gyro's, and
+                    their difference
+    report.html     the rotation and time offset with their 1 sigma, the
+                    first guesses, the reference's figures and the plot
+
 Needs Debian's python3-matplotlib and python3-numpy (/usr/bin/python3).
 """
 import html
@@ -130,30 +138,83 @@ def stereo_html(calib):
     return s + "</p>"
 
 
+def plot_rates(path, out):
+    r = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    t = (r[:, 0] - r[0, 0]) * 1e-9
+    fig, axes = plt.subplots(4, 1, figsize=(11, 9), sharex=True)
+    for k, name in enumerate("xyz"):
+        axes[k].plot(t, r[:, 4 + k], lw=1.2, label="gyro - bias, at stamp - time offset")
+        axes[k].plot(t, r[:, 1 + k], ".", ms=2.5, label="camera (target poses), rotated into the IMU frame")
+        axes[k].set_ylabel(f"omega_{name} [rad/s]")
+        axes[k].grid(alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize=8)
+    for k, name in enumerate("xyz"):
+        axes[3].plot(t, r[:, 1 + k] - r[:, 4 + k], lw=0.8, label=name)
+    axes[3].set_ylabel("camera - gyro [rad/s]")
+    axes[3].set_xlabel("time [s]")
+    axes[3].grid(alpha=0.3)
+    axes[3].legend(loc="upper right", fontsize=8, ncol=3)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
+def imu_page(calib):
+    deg = 180 / np.pi
+    rows = [("murk (Ceres)", f"{1e3 * calib['time_offset_s']:+.3f} &plusmn; {1e3 * calib['time_offset_sigma_s']:.3f}",
+             f"[{fmt([deg * v for v in calib['rotation_rpy_rad']], 6)}] &plusmn; [{fmt(calib['rotation_sigma_deg'], 2)}]"),
+            ("correlation (first guess)", f"{1e3 * calib['correlation_offset_s']:+.3f} (rho {calib['correlation']:.4f})",
+             "")]
+    if "reference" in calib:
+        ref = calib["reference"]
+        rows.append(("reference", f"{1e3 * ref['time_offset_s']:+.3f}",
+                     f"[{fmt([deg * v for v in ref['rotation_rpy_rad']], 6)}]"))
+        rows.append(("murk - reference", f"{1e3 * ref['time_offset_error_s']:+.3f}",
+                     f"{ref['rotation_error_deg']:.4f} deg apart"))
+    body = "".join(f"<tr><td>{n}</td><td>{a}</td><td>{b}</td></tr>" for n, a, b in rows)
+    return (f"<h2>{html.escape(calib['camera'])} to the IMU</h2><p>{calib['frames_used']} target poses of "
+            f"{calib['images']} images ({calib['frames_poor']} poor views dropped), {calib['imu_samples']} IMU samples, "
+            f"{calib['pairs_used']} frame pairs ({calib['pairs_dropped']} dropped), RMS {calib['rms_rad']:.5f} rad; "
+            f"intrinsics from {html.escape(calib['intrinsics_from'])}, translation from "
+            f"{html.escape(calib['translation_from'])} (not calibrated)</p>"
+            f"<table><tr><th></th><th>time offset [ms] (stamp - exposure)</th>"
+            f"<th>rotation roll, pitch, yaw [deg] (murk's camera mount)</th></tr>{body}</table>"
+            f"<p>gyro bias [{fmt(calib['gyro_bias_rad_s'])}] rad/s</p>"
+            '<h2>Rates</h2><img src="rates.png">')
+
+
+def write_page(folder, title, body):
+    (folder / "report.html").write_text(f"""<!doctype html>
+<html><head><meta charset="utf-8"><title>murk calibration</title>
+<style>body{{font-family:sans-serif;margin:1.5em}} table{{border-collapse:collapse}}
+td,th{{border:1px solid #ccc;padding:2px 8px;text-align:right}} img{{max-width:100%;margin:4px}}</style>
+</head><body><h1>murk calibration: {html.escape(title)}</h1>
+{body}
+</body></html>
+""")
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: calibration_report.py CALIB_DIR")
     folder = Path(sys.argv[1])
     calib = json.loads((folder / "calibration.json").read_text())
+    if "R_B_C" in calib:
+        plot_rates(folder / "rates.csv", folder / "rates.png")
+        write_page(folder, f"camera-IMU, {calib['target']}", imu_page(calib))
+        return
     cams = calib.get("cameras", [calib])
     residuals = load_residuals(folder / "residuals.csv")
     plot_residuals(cams, residuals, folder / "residuals.png")
     plot_coverage(cams, residuals, folder / "coverage.png")
     worst = "".join(f'<img src="{p.name}">' for p in sorted(folder.glob("worst_view_*.png")))
-    page = f"""<!doctype html>
-<html><head><meta charset="utf-8"><title>murk calibration</title>
-<style>body{{font-family:sans-serif;margin:1.5em}} table{{border-collapse:collapse}}
-td,th{{border:1px solid #ccc;padding:2px 8px;text-align:right}} img{{max-width:100%;margin:4px}}</style>
-</head><body><h1>murk calibration: {html.escape(calib.get('target', ''))}</h1>
-{''.join(camera_table(c) for c in cams)}
+    write_page(folder, calib.get("target", ""), f"""{''.join(camera_table(c) for c in cams)}
 {stereo_html(calib)}
 <h2>Reprojection errors</h2><img src="residuals.png">
 <h2>Coverage</h2><img src="coverage.png">
 <h2>Worst views (errors x20; magenta: outliers)</h2>{worst}
 {views_table(folder)}
-</body></html>
-"""
-    (folder / "report.html").write_text(page)
+""")
 
 
 if __name__ == "__main__":

@@ -4,7 +4,7 @@
 //   murk bench physics|control [--scenario FILE] [--json FILE]
 //   murk eval --gt FILE --est FILE [--align …] [--json FILE] [--plot FILE.png]
 //   murk identify [--vehicle FILE] [--amplitude RAD]
-//   murk calibrate intrinsics|stereo DATASET … (tools/calibrate/calibrate_command.h)
+//   murk calibrate intrinsics|stereo|imu DATASET … (tools/calibrate/calibrate_command.h)
 //
 // Exit codes: 0 success, 1 the run failed (metrics.json says why), 2 bad input.
 #include <malloc.h>
@@ -58,7 +58,9 @@ constexpr const char* kUsage =
     "       murk calibrate intrinsics DATASET --camera camN --target FILE [--model radtan|equidistant]\n"
     "                 [--out DIR] [--reference SENSOR.yaml]\n"
     "       murk calibrate stereo DATASET --cameras cam0,cam1 --target FILE [--model radtan|equidistant]\n"
-    "                 [--out DIR] [--reference SENSOR0.yaml,SENSOR1.yaml]\n";
+    "                 [--out DIR] [--reference SENSOR0.yaml,SENSOR1.yaml]\n"
+    "       murk calibrate imu DATASET --camera camN --target FILE [--intrinsics calibration.json|sensor.yaml]\n"
+    "                 [--out DIR] [--reference SENSOR.yaml]\n";
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -375,11 +377,11 @@ std::vector<std::string> SplitCommas(const std::string& text) {
   return items;
 }
 
-// `murk calibrate intrinsics|stereo DATASET …` (tools/calibrate/calibrate_command.h).
+// `murk calibrate intrinsics|stereo|imu DATASET …` (tools/calibrate/calibrate_command.h).
 int Calibrate(const std::vector<std::string>& args) {
-  if (args.size() < 2 || (args[1] != "intrinsics" && args[1] != "stereo"))
-    throw UsageError("calibrate needs intrinsics or stereo");
-  const bool stereo = args[1] == "stereo";
+  if (args.size() < 2 || (args[1] != "intrinsics" && args[1] != "stereo" && args[1] != "imu"))
+    throw UsageError("calibrate needs intrinsics, stereo or imu");
+  const bool stereo = args[1] == "stereo", imu = args[1] == "imu";
   murk::calibrate::CalibrateOptions o;
   for (std::size_t i = 2; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -387,7 +389,8 @@ int Calibrate(const std::vector<std::string>& args) {
     else if (a == "--target") o.target_file = TakeValue(args, i);
     else if (a == "--out") o.out_dir = TakeValue(args, i);
     else if (a == "--reference") o.references = SplitCommas(TakeValue(args, i));
-    else if (a == "--model") {
+    else if (imu && a == "--intrinsics") o.intrinsics_file = TakeValue(args, i);
+    else if (!imu && a == "--model") {
       const std::string v = TakeValue(args, i);
       if (v == "radtan") o.model = murk::calibrate::DistortionModel::kRadTan;
       else if (v == "equidistant") o.model = murk::calibrate::DistortionModel::kEquidistant;
@@ -401,11 +404,13 @@ int Calibrate(const std::vector<std::string>& args) {
   if (o.cameras.size() != cameras || std::count(o.cameras.begin(), o.cameras.end(), "") > 0 ||
       (stereo && o.cameras[0] == o.cameras[1]))
     throw UsageError(stereo ? "calibrate stereo needs --cameras camA,camB (two different cameras)"
-                            : "calibrate intrinsics needs --camera camN");
+                            : "calibrate " + args[1] + " needs --camera camN");
   if (o.target_file.empty()) throw UsageError("calibrate " + args[1] + " needs --target FILE");
   if (!o.references.empty() && o.references.size() != cameras)
     throw UsageError("--reference: expected " + std::to_string(cameras) + " sensor.yaml file(s)");
-  if (o.out_dir.empty()) o.out_dir = DefaultOutDir("calib-" + o.cameras[0] + (stereo ? "-" + o.cameras[1] : ""));
+  if (o.out_dir.empty())
+    o.out_dir = DefaultOutDir("calib-" + o.cameras[0] + (stereo ? "-" + o.cameras[1] : imu ? "-imu" : ""));
+  if (imu) return murk::calibrate::CalibrateImu(o);
   return stereo ? murk::calibrate::CalibrateStereo(o) : murk::calibrate::CalibrateIntrinsics(o);
 }
 

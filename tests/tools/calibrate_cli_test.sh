@@ -69,5 +69,19 @@ if [ $code -eq 2 ] && [ "$(wc -l < "$tmp/stderr")" -eq 1 ] && grep -qF "already 
 else
   failures=$((failures + 1)); echo "FAIL existing_out: exit $code"; cat "$tmp/stderr"
 fi
+# calibrate imu: an image folder has no IMU; the static EuRoC clip shows no
+# target; intrinsics for other images, of a stereo calibration, or missing.
+micro="$2/euroc_v1_01_micro"
+expect_bad imu_not_euroc "not an EuRoC ASL dataset (no imu0/ folder)" imu "$data" --camera cam0 --target "$target"
+expect_bad imu_no_detections "mav0/cam0: the target of $target (aprilgrid 6x6, tag 0.088 m, spacing 0.3) found in none of the" \
+  imu "$micro" --camera cam0 --target "$target"
+sed 's/^resolution: .*/resolution: [640, 480]/' "$micro/mav0/cam0/sensor.yaml" > "$tmp/cam0_640.yaml"
+expect_bad imu_wrong_intrinsics "$tmp/cam0_640.yaml: for 640x480 images, those of $micro/mav0/cam0 are 752x480" \
+  imu "$micro" --camera cam0 --target "$target" --intrinsics "$tmp/cam0_640.yaml"
+echo '{"cameras": []}' > "$tmp/stereo.json"
+expect_bad imu_stereo_intrinsics "$tmp/stereo.json: a stereo calibration: give one camera's sensor.yaml" \
+  imu "$micro" --camera cam0 --target "$target" --intrinsics "$tmp/stereo.json"
+expect_bad imu_missing_intrinsics "$tmp/none.json: cannot read" \
+  imu "$micro" --camera cam0 --target "$target" --intrinsics "$tmp/none.json"
 echo "$passed passed, $failures failed"
 [ "$failures" -eq 0 ]

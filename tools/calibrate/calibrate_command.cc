@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -15,10 +16,12 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "drivers/euroc_dataset.h"
 #include "drivers/kalibr_yaml.h"
 #include "models/output_folder.h"
 #include "models/params.h"
 #include "tools/calibrate/image_set.h"
+#include "tools/calibrate/imu_calibration.h"
 #include "tools/calibrate/opencv_calibration.h"
 #include "tools/calibrate/rig_calibration.h"
 #include "tools/calibrate/target.h"
@@ -373,6 +376,39 @@ Prepared Prepare(const CalibrateOptions& o) {
   return p;
 }
 
+// The keys that pair the two cameras' images: the images' own keys (file
+// names, or stamps taken together), except in an EuRoC dataset whose
+// cameras stamp with different delays (timeshift_cam_imu in their
+// sensor.yaml, murk's time_offset_s): there a camera-1 image takes the key of
+// the camera-0 image exposed within `tolerance_ns` of it, exposure =
+// stamp − time offset.
+std::array<std::vector<std::string>, 2> PairKeys(const std::vector<CameraViews>& cams, std::int64_t tolerance_ns) {
+  std::array<std::vector<std::string>, 2> keys;
+  std::array<std::vector<std::int64_t>, 2> exposure;
+  bool stamped = true;
+  for (std::size_t c = 0; c < 2; ++c) {
+    stamped = stamped && fs::exists(fs::path(cams[c].folder) / "data.csv");
+    const fs::path yaml = fs::path(cams[c].folder) / "sensor.yaml";
+    const double offset_s = fs::exists(yaml) ? drivers::ReadCameraSensorYaml(yaml.string()).mount.time_offset_s : 0.0;
+    for (const ImageFile& f : cams[c].images) {
+      keys[c].push_back(f.key);
+      char* end = nullptr;
+      const long long s_ns = std::strtoll(f.key.c_str(), &end, 10);
+      stamped = stamped && end != f.key.c_str() && *end == '\0';
+      exposure[c].push_back(s_ns - static_cast<std::int64_t>(std::llround(offset_s * 1e9)));
+    }
+  }
+  if (!stamped) return keys;
+  for (std::size_t i = 0; i < keys[1].size(); ++i) {
+    const auto it = std::lower_bound(exposure[0].begin(), exposure[0].end(), exposure[1][i] - tolerance_ns);
+    if (it != exposure[0].end() && std::llabs(*it - exposure[1][i]) <= tolerance_ns)
+      keys[1][i] = keys[0][static_cast<std::size_t>(it - exposure[0].begin())];
+    else
+      keys[1][i] = "unpaired " + keys[1][i];
+  }
+  return keys;
+}
+
 std::string ViewsCsvHeader() { return "camera,view,image,corners,rms_px,outliers\n"; }
 std::string ResidualsCsvHeader() { return "camera,view,corner_id,u_px,v_px,du_px,dv_px,inlier\n"; }
 
@@ -426,11 +462,12 @@ int CalibrateStereo(const CalibrateOptions& o) {
   // The frames: every image key in which either camera sees the target; the
   // synchronised ones (both) give the first guess of T_C0_C1, the chordal
   // mean of T_C0_T·T_C1_T⁻¹ over them.
+  const std::array<std::vector<std::string>, 2> pair_keys = PairKeys(prep.cams, 1'000'000);
   std::map<std::string, std::array<int, 2>> view_of_key;  // key → OpenCV view index per camera (−1: none)
   for (int c = 0; c < 2; ++c)
     for (std::size_t i = 0; i < prep.image_of_view[static_cast<std::size_t>(c)].size(); ++i) {
       const std::size_t image = prep.image_of_view[static_cast<std::size_t>(c)][i];
-      auto it = view_of_key.emplace(prep.cams[static_cast<std::size_t>(c)].images[image].key, std::array<int, 2>{-1, -1}).first;
+      auto it = view_of_key.emplace(pair_keys[static_cast<std::size_t>(c)][image], std::array<int, 2>{-1, -1}).first;
       it->second[static_cast<std::size_t>(c)] = static_cast<int>(i);
     }
   Eigen::Matrix3d R_sum = Eigen::Matrix3d::Zero();
@@ -446,7 +483,7 @@ int CalibrateStereo(const CalibrateOptions& o) {
   }
   if (pairs < 3)
     throw ConfigError(o.dataset + ": " + v0.camera + " and " + v1.camera + " see the target together in " +
-                      std::to_string(pairs) + " frames (same file name or timestamp), at least 3 needed");
+                      std::to_string(pairs) + " frames (same file name, or exposures within 1 ms), at least 3 needed");
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R_sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Isometry3d T_C0_C1 = Eigen::Isometry3d::Identity();
   T_C0_C1.linear() = svd.matrixU() * svd.matrixV().transpose();
@@ -520,6 +557,7 @@ int CalibrateStereo(const CalibrateOptions& o) {
     T_ref = r0->mount.T_B_C().inverse() * r1->mount.T_B_C();
     j["reference_baseline_m"] = T_ref->translation().norm();
     j["reference_translation_m"] = {T_ref->translation().x(), T_ref->translation().y(), T_ref->translation().z()};
+    j["reference_rotation_error_deg"] = Eigen::AngleAxisd(T_ref->linear().transpose() * T.linear()).angle() * 180.0 / M_PI;
   }
   WriteText(out.dir() / "calibration.json", j.dump(2) + "\n");
   WriteText(out.dir() / "views.csv", views_csv);
@@ -546,6 +584,177 @@ int CalibrateStereo(const CalibrateOptions& o) {
   std::printf("\n  %zu frames (%d synchronised), RMS %.4f px, %d iterations%s\n", p.T_C0_T.size(), pairs, s.rms_px,
               s.iterations, s.converged ? "" : " (not converged)");
   std::printf("%s/report.html\n", prep.out_dir.c_str());
+  return 0;
+}
+
+namespace {
+
+// The camera a calibrate imu assumes: a calibration.json of calibrate
+// intrinsics (either model) or a sensor.yaml (radial-tangential).
+CameraParams KnownCamera(const std::string& file) {
+  CameraParams c;
+  if (fs::path(file).extension() == ".json") {
+    std::ifstream in(file);
+    if (!in) throw ConfigError(file + ": cannot read");
+    ordered_json j;
+    try {
+      j = ordered_json::parse(in);
+      if (j.contains("cameras")) throw ConfigError(file + ": a stereo calibration: give one camera's sensor.yaml");
+      const std::string model = j.at("model").get<std::string>();
+      if (model != "radtan" && model != "equidistant")
+        throw ConfigError(file + ": model: expected radtan or equidistant, got " + model);
+      c.model = model == "radtan" ? DistortionModel::kRadTan : DistortionModel::kEquidistant;
+      c.width = j.at("resolution").at(0).get<int>();
+      c.height = j.at("resolution").at(1).get<int>();
+      for (std::size_t i = 0; i < 4; ++i) {
+        c.k[i] = j.at("intrinsics").at(i).get<double>();
+        c.d[i] = j.at("distortion").at(i).get<double>();
+      }
+    } catch (const ordered_json::exception& e) {
+      throw ConfigError(file + ": not a calibration.json of murk calibrate intrinsics (" + e.what() + ")");
+    }
+    return c;
+  }
+  const CameraIntrinsics k = drivers::ReadCameraSensorYaml(file).intrinsics;
+  c.width = k.width;
+  c.height = k.height;
+  c.k = {k.fx, k.fy, k.cx, k.cy};
+  c.d = {k.k1, k.k2, k.p1, k.p2};
+  return c;
+}
+
+}  // namespace
+
+// calibrate imu takes a view's target pose when at least this many corners
+// are seen, and uses it when they fit it within this RMS.
+constexpr std::size_t kMinPoseCorners = 12;
+constexpr double kMaxPoseRmsPx = 2.0;
+
+int CalibrateImu(const CalibrateOptions& o) {
+  if (o.out_dir.empty()) throw std::logic_error("calibrate: no output folder");
+  const Target target = ReadTarget(o.target_file);
+  StagedFolder::RefuseExisting(o.out_dir, "--out");
+  const std::string camera = o.cameras.at(0);
+  const std::string folder = CameraFolder(o.dataset, camera);
+  const std::vector<ImuSample> imu = drivers::ReadEurocImu(o.dataset);
+  const std::string dataset_yaml = (fs::path(folder) / "sensor.yaml").string();
+  if (o.intrinsics_file.empty() && !fs::exists(dataset_yaml))
+    throw ConfigError(folder + ": no sensor.yaml: give the camera's intrinsics with --intrinsics FILE");
+  const std::string intrinsics_file = o.intrinsics_file.empty() ? dataset_yaml : o.intrinsics_file;
+  const CameraParams known = KnownCamera(intrinsics_file);
+  const std::optional<CameraCalibration> ref = Reference(o, 0);
+  const Eigen::Vector3d p_B_C = fs::exists(dataset_yaml) ? drivers::ReadCameraSensorYaml(dataset_yaml).mount.position_m
+                                                         : Eigen::Vector3d::Zero();
+
+  CameraViews v = DetectAll(o.dataset, camera, target);
+  if (v.width != known.width || v.height != known.height)
+    throw ConfigError(intrinsics_file + ": for " + std::to_string(known.width) + "x" + std::to_string(known.height) +
+                      " images, those of " + folder + " are " + std::to_string(v.width) + "x" +
+                      std::to_string(v.height));
+  CheckViews(v, o, target);
+  std::vector<CameraOrientation> orientations;
+  int poor = 0;
+  std::string views_csv = "camera,view,image,corners,pose_rms_px,used\n";
+  for (std::size_t i = 0; i < v.images.size(); ++i) {
+    if (v.detections[i].size() < kMinPoseCorners) continue;
+    char* end = nullptr;
+    const long long s_ns = std::strtoll(v.images[i].key.c_str(), &end, 10);
+    if (end == v.images[i].key.c_str() || *end != '\0')
+      throw ConfigError(folder + ": calibrate imu needs an EuRoC ASL dataset (time stamps in data.csv), image " +
+                        v.images[i].path + " has none");
+    double rms = 0.0;
+    const Eigen::Isometry3d T_C_T = SolveTargetPose(target, known, v.detections[i], &rms);
+    char line[400];
+    std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%.4f,%d\n", camera.c_str(), v.images[i].key.c_str(),
+                  v.images[i].path.c_str(), v.detections[i].size(), rms, rms <= kMaxPoseRmsPx ? 1 : 0);
+    views_csv += line;
+    if (rms > kMaxPoseRmsPx) {  // a wrong detection: its pose is not to be trusted
+      ++poor;
+      continue;
+    }
+    orientations.push_back({s_ns, Eigen::Quaterniond(T_C_T.linear().transpose())});
+  }
+  const ImuCalibration c = CalibrateCameraImu(orientations, imu, folder);
+
+  // Output.
+  Eigen::Isometry3d T_BS = Eigen::Isometry3d::Identity();
+  T_BS.linear() = c.R_B_C;
+  T_BS.translation() = p_B_C;
+  const CameraMount mount = drivers::MountFromTransform(T_BS);
+  const Eigen::Vector3d rpy_deg = mount.rotation_rpy_rad * 180.0 / M_PI;
+  const Eigen::Vector3d sigma_deg = c.rotation_sigma_rad * 180.0 / M_PI;
+  ordered_json R = ordered_json::array();
+  for (int r = 0; r < 3; ++r) R.push_back({c.R_B_C(r, 0), c.R_B_C(r, 1), c.R_B_C(r, 2)});
+  ordered_json j = {{"camera", camera},
+                    {"target", target.Describe()},
+                    {"intrinsics_from", intrinsics_file},
+                    {"translation_from", fs::exists(dataset_yaml) ? dataset_yaml : "none (zero)"},
+                    {"R_B_C", R},
+                    {"rotation_rpy_rad", {mount.rotation_rpy_rad.x(), mount.rotation_rpy_rad.y(), mount.rotation_rpy_rad.z()}},
+                    {"rotation_sigma_deg", {sigma_deg.x(), sigma_deg.y(), sigma_deg.z()}},
+                    {"time_offset_s", c.time_offset_s},
+                    {"time_offset_sigma_s", c.time_offset_sigma_s},
+                    {"timeshift_cam_imu_s", -c.time_offset_s},
+                    {"gyro_bias_rad_s", {c.gyro_bias.x(), c.gyro_bias.y(), c.gyro_bias.z()}},
+                    {"gyro_bias_sigma_rad_s", {c.gyro_bias_sigma.x(), c.gyro_bias_sigma.y(), c.gyro_bias_sigma.z()}},
+                    {"correlation_offset_s", c.correlation_offset_s},
+                    {"correlation", c.correlation},
+                    {"rms_rad", c.rms_rad},
+                    {"frames_used", orientations.size()},
+                    {"frames_poor", poor},
+                    {"images", v.images.size()},
+                    {"imu_samples", imu.size()},
+                    {"pairs_used", c.pairs_used},
+                    {"pairs_dropped", c.pairs_dropped},
+                    {"converged", c.converged}};
+  std::optional<double> rotation_error_deg;
+  if (ref) {
+    rotation_error_deg = Eigen::AngleAxisd(ref->mount.T_B_C().linear().transpose() * c.R_B_C).angle() * 180.0 / M_PI;
+    j["reference"] = {{"file", o.references[0]},
+                      {"rotation_rpy_rad", {ref->mount.rotation_rpy_rad.x(), ref->mount.rotation_rpy_rad.y(),
+                                            ref->mount.rotation_rpy_rad.z()}},
+                      {"time_offset_s", ref->mount.time_offset_s},
+                      {"rotation_error_deg", *rotation_error_deg},
+                      {"time_offset_error_s", c.time_offset_s - ref->mount.time_offset_s}};
+  }
+  std::string rates = "stamp_ns,camera_x,camera_y,camera_z,gyro_x,gyro_y,gyro_z\n";
+  for (const ImuCalibration::Rate& r : c.rates) {
+    char line[240];
+    std::snprintf(line, sizeof line, "%lld,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", static_cast<long long>(r.s_ns),
+                  r.camera_B.x(), r.camera_B.y(), r.camera_B.z(), r.gyro_B.x(), r.gyro_B.y(), r.gyro_B.z());
+    rates += line;
+  }
+
+  StagedFolder out(o.out_dir, "--out");
+  drivers::WriteCameraSensorYaml((out.dir() / "sensor.yaml").string(),
+                                 SensorYaml(known, T_BS, RateOf(v)),
+                                 camera + ", murk calibrate imu: T_BS rotation and timeshift_cam_imu calibrated, "
+                                          "its translation the dataset's",
+                                 "timeshift_cam_imu: " + FormatDouble(-c.time_offset_s) + "\n");
+  WriteText(out.dir() / "calibration.json", j.dump(2) + "\n");
+  WriteText(out.dir() / "rates.csv", rates);
+  WriteText(out.dir() / "views.csv", views_csv);
+  WriteReport(out.dir());
+  out.Commit();
+
+  std::printf("%s: %zu images, the target's pose in %zu (%d poor views dropped); intrinsics from %s\n", folder.c_str(),
+              v.images.size(), orientations.size(), poor, intrinsics_file.c_str());
+  std::printf("  IMU: %zu samples over %.1f s\n", imu.size(), 1e-9 * static_cast<double>(imu.back().t_ns - imu.front().t_ns));
+  std::printf("  correlation       time offset %+8.3f ms (rho %.4f)\n", 1e3 * c.correlation_offset_s, c.correlation);
+  std::printf("  murk (Ceres)      time offset %+8.3f ms +- %.3f   rotation rpy [%.4f %.4f %.4f] deg +- [%.4f %.4f %.4f]\n",
+              1e3 * c.time_offset_s, 1e3 * c.time_offset_sigma_s, rpy_deg.x(), rpy_deg.y(), rpy_deg.z(), sigma_deg.x(),
+              sigma_deg.y(), sigma_deg.z());
+  std::printf("                    gyro bias [%.5f %.5f %.5f] rad/s\n", c.gyro_bias.x(), c.gyro_bias.y(), c.gyro_bias.z());
+  if (ref) {
+    const Eigen::Vector3d r = ref->mount.rotation_rpy_rad * 180.0 / M_PI;
+    std::printf("  reference         time offset %+8.3f ms            rotation rpy [%.4f %.4f %.4f] deg\n",
+                1e3 * ref->mount.time_offset_s, r.x(), r.y(), r.z());
+    std::printf("  murk - reference  time offset %+8.3f ms            rotation %.4f deg\n",
+                1e3 * (c.time_offset_s - ref->mount.time_offset_s), *rotation_error_deg);
+  }
+  std::printf("  %d frame pairs, %d dropped (> 3 x RMS), RMS %.5f rad, %d iterations%s\n", c.pairs_used,
+              c.pairs_dropped, c.rms_rad, c.iterations, c.converged ? "" : " (not converged)");
+  std::printf("%s/report.html\n", o.out_dir.c_str());
   return 0;
 }
 

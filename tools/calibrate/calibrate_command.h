@@ -1,4 +1,4 @@
-// `murk calibrate intrinsics` and `murk calibrate stereo`: detect the target
+// `murk calibrate intrinsics`, `stereo` and `imu`: detect the target
 // in a dataset's images, start from OpenCV's calibration, solve murk's
 // problem (rig_calibration.h), and write a folder (written whole or not at
 // all) with:
@@ -12,6 +12,13 @@
 //   views.csv, residuals.csv, and report.html with its plots
 //     (tools/calibration_report.py: residual scatter, corner coverage) and
 //     worst_view_N.png (the views with the largest RMS, errors ×20).
+// `murk calibrate imu` (imu_calibration.h) writes sensor.yaml with the
+// camera's intrinsics (from --intrinsics), T_BS (the calibrated rotation;
+// the translation is the dataset's sensor.yaml's, not calibrated) and
+// timeshift_cam_imu; calibration.json (R_B_C, rotation_rpy_rad as murk's
+// CameraMount has it, time_offset_s, their 1σ, the gyro bias, the first
+// guesses, the RMS); rates.csv (the camera's rates in the IMU frame against
+// the gyro's, at the solution) and report.html with rates.png.
 // Bad input (no detections, too few views, a broken target file, coverage
 // too thin to determine the parameters) throws ConfigError before anything
 // is written.
@@ -31,6 +38,7 @@ struct CalibrateOptions {
   DistortionModel model{DistortionModel::kRadTan};
   std::string out_dir;                   // the folder to write (must not exist)
   std::vector<std::string> references;   // optional sensor.yaml per camera, to print the differences
+  std::string intrinsics_file;           // imu: calibration.json or sensor.yaml ("": the dataset's camN/sensor.yaml)
   int min_views{8};                      // views with the target, at least
   double min_coverage{0.3};              // fraction of a 12×8 grid of image cells with corners, at least
   int min_orientations{3};               // views at orientations > 5° apart, at least
@@ -41,5 +49,7 @@ struct CalibrateOptions {
 int CalibrateIntrinsics(const CalibrateOptions& options);
 /// `murk calibrate stereo`: 0, or ConfigError on bad input.
 int CalibrateStereo(const CalibrateOptions& options);
+/// `murk calibrate imu`: 0, or ConfigError on bad input.
+int CalibrateImu(const CalibrateOptions& options);
 
 }  // namespace murk::calibrate

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <memory>
 
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+
 #include "models/params.h"
 
 namespace murk::calibrate {
@@ -245,6 +248,54 @@ RigSolution SolveRig(const Target& target, const RigProblem& problem_in, const S
     s.covariance_T_C0_C.push_back(E);
   }
   return s;
+}
+
+Eigen::Isometry3d SolveTargetPose(const Target& target, const CameraParams& camera, const Detection& detection,
+                                  double* rms_px) {
+  if (detection.size() < 4) throw std::invalid_argument("SolveTargetPose: fewer than 4 corners");
+  std::vector<cv::Point3d> object;
+  std::vector<cv::Point2d> image;
+  for (std::size_t i = 0; i < detection.size(); ++i) {
+    const Eigen::Vector3d p = target.Point(detection.ids[i]);
+    object.emplace_back(p.x(), p.y(), p.z());
+    image.emplace_back(detection.uv[i].x(), detection.uv[i].y());
+  }
+  const cv::Matx33d K(camera.k[0], 0, camera.k[2], 0, camera.k[1], camera.k[3], 0, 0, 1);
+  const cv::Vec4d d(camera.d[0], camera.d[1], camera.d[2], camera.d[3]);
+  std::vector<cv::Point2d> normalised;
+  if (camera.model == DistortionModel::kRadTan) cv::undistortPoints(image, normalised, K, d);
+  else cv::fisheye::undistortPoints(image, normalised, K, d);
+  cv::Mat rvec, tvec;
+  cv::solvePnP(object, normalised, cv::Matx33d::eye(), cv::noArray(), rvec, tvec, false, cv::SOLVEPNP_IPPE);
+  double aa[3] = {rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)};
+  double p[3] = {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)};
+
+  ceres::Problem problem;
+  std::array<double, 4> k = camera.k, dist = camera.d;
+  for (std::size_t i = 0; i < detection.size(); ++i)
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionError, 2, 4, 4, 3, 3>(new ReprojectionError{
+                                 camera.model, target.Point(detection.ids[i]), detection.uv[i]}),
+                             new ceres::HuberLoss(1.0), k.data(), dist.data(), aa, p);
+  problem.SetParameterBlockConstant(k.data());
+  problem.SetParameterBlockConstant(dist.data());
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 50;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+
+  const PoseBlocks b = {aa[0], aa[1], aa[2], p[0], p[1], p[2]};
+  const Eigen::Isometry3d T_C_T = FromBlocks(b);
+  if (rms_px) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < detection.size(); ++i) {
+      double r[2] = {0.0, 0.0};
+      ReprojectionError{camera.model, target.Point(detection.ids[i]), detection.uv[i]}(k.data(), dist.data(), aa, p, r);
+      sum += r[0] * r[0] + r[1] * r[1];
+    }
+    *rms_px = std::sqrt(sum / static_cast<double>(detection.size()));
+  }
+  return T_C_T;
 }
 
 }  // namespace murk::calibrate
