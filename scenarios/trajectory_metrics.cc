@@ -162,6 +162,8 @@ double Quantile(std::vector<double> values, double q) {
 }
 
 double PositionNees(const Eigen::Vector3d& estimated, const Eigen::Vector3d& truth, const Eigen::Matrix3d& covariance) {
+  constexpr double kGaugeVariance_m2 = 1e-6;
+  if (!(covariance.diagonal().minCoeff() >= kGaugeVariance_m2)) return NAN;
   const Eigen::Vector3d e = estimated - truth;
   return e.dot(covariance.ldlt().solve(e));
 }

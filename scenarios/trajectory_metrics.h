@@ -100,6 +100,11 @@ double AbsoluteTrajectoryError(const Trajectory& gt, const Trajectory& est);
 /// The q-quantile (0..1) of `values` by the nearest-rank rule (0 if empty).
 double Quantile(std::vector<double> values, double q);
 
+/// The position's NEES e^T P^-1 e, e = estimated - truth; NaN (not defined)
+/// while the covariance is below (1 mm)^2 on some axis: then it is the gauge
+/// of the take-off (the filter's world frame is its start pose, known
+/// exactly), not an uncertainty, and a sub-millimetre settling on the ground
+/// would count as thousands.
 double PositionNees(const Eigen::Vector3d& estimated, const Eigen::Vector3d& truth, const Eigen::Matrix3d& covariance);
 
 }  // namespace murk

@@ -206,5 +206,15 @@ TEST_F(TrajectoryFile, BadLinesNameTheFileAndLine) {
   EXPECT_NE(ErrorOf("/nonexistent/x.tum").find("cannot read"), std::string::npos);
 }
 
+TEST(PositionNees, ClosedFormAndUndefinedAtTheGauge) {
+  const Eigen::Matrix3d P = Eigen::Vector3d(0.01, 0.04, 0.09).asDiagonal();  // σ 0.1, 0.2, 0.3 m
+  EXPECT_NEAR(PositionNees({0.1, 0.4, -0.3}, Eigen::Vector3d::Zero(), P), 1.0 + 4.0 + 1.0, 1e-12);
+  // At the take-off the position is the gauge: σ of 0.35 µm and 0.2 mm of
+  // settling would be a NEES of 3.6e5; it is not defined.
+  EXPECT_TRUE(std::isnan(PositionNees({0.0, 0.0, 2e-4}, Eigen::Vector3d::Zero(), 1.2e-13 * Eigen::Matrix3d::Identity())));
+  EXPECT_TRUE(std::isnan(PositionNees({0.0, 0.0, 2e-4}, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Zero())));
+  EXPECT_FALSE(std::isnan(PositionNees({0.0, 0.0, 2e-4}, Eigen::Vector3d::Zero(), 1e-6 * Eigen::Matrix3d::Identity())));
+}
+
 }  // namespace
 }  // namespace murk
