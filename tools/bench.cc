@@ -27,6 +27,10 @@
 #include <opencv2/features2d.hpp>
 #include "sim/occupancy_builder.h"
 #include "sim/world.h"
+#include "tools/calibrate/image_set.h"
+#include "tools/calibrate/opencv_calibration.h"
+#include "tools/calibrate/rig_calibration.h"
+#include "tools/calibrate/target.h"
 
 namespace murk::tools {
 namespace {
@@ -358,6 +362,65 @@ int BenchMask(const std::string& scenario_file, const std::string& json_file) {
   auto& f = reporter.figures;
   f["mask_over_fast"] = f["mask_ms"] / f["fast_ms"];
   f["mask_and_corners_over_fast"] = f["mask_and_corners_ms"] / f["fast_ms"];
+  return Finish(reporter.figures, json_file);
+}
+
+int BenchCalibrate(const std::string& dataset, const std::string& camera, const std::string& target_file,
+                   const std::string& json_file) {
+  using namespace murk::calibrate;
+  const Target target = ReadTarget(target_file);
+  std::vector<cv::Mat> images;
+  for (const ImageFile& f : ListImages(dataset, camera)) {
+    images.push_back(ReadGrey8(f.path));
+    if (images.back().empty()) throw ConfigError(f.path + ": cannot read as an image");
+  }
+  std::vector<Detection> views;
+  for (const cv::Mat& image : images) {
+    Detection d = Detect(target, image);
+    if (d.size() > 0) views.push_back(std::move(d));
+  }
+  if (views.size() < 3)
+    throw ConfigError(dataset + ": the target found in " + std::to_string(views.size()) + " images, at least 3 needed");
+  std::size_t corners = 0;
+  for (const Detection& d : views) corners += d.size();
+  const int width = images[0].cols, height = images[0].rows;
+
+  std::size_t next = 0;
+  benchmark::RegisterBenchmark("calibrate/detect_one_image", [&](benchmark::State& st) {
+    for (auto _ : st) {
+      benchmark::DoNotOptimize(Detect(target, images[next]));
+      next = (next + 1) % images.size();
+    }
+    MsPerIteration(st, "detect_ms_per_image");
+  })->Unit(benchmark::kMillisecond)->Iterations(static_cast<benchmark::IterationCount>(images.size()))->Repetitions(3)
+      ->ReportAggregatesOnly(true);
+  OpenCvCalibration start;
+  benchmark::RegisterBenchmark("calibrate/opencv_start", [&](benchmark::State& st) {
+    for (auto _ : st) start = CalibrateWithOpenCv(target, views, width, height);
+    st.counters["opencv_start_s"] = benchmark::Counter(static_cast<double>(st.iterations()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  })->Unit(benchmark::kSecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+  benchmark::RegisterBenchmark("calibrate/ceres_solve", [&](benchmark::State& st) {
+    RigProblem p;
+    p.cameras = {start.camera};
+    p.T_C0_C = {Eigen::Isometry3d::Identity()};
+    p.T_C0_T = start.T_C_T;
+    for (std::size_t f = 0; f < views.size(); ++f)
+      for (std::size_t i = 0; i < views[f].size(); ++i)
+        p.observations.push_back({static_cast<int>(f), 0, views[f].ids[i], views[f].uv[i]});
+    for (auto _ : st) benchmark::DoNotOptimize(SolveRig(target, p));
+    st.counters["ceres_solve_s"] = benchmark::Counter(static_cast<double>(st.iterations()),
+                                                      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  })->Unit(benchmark::kSecond)->Iterations(1)->Repetitions(3)->ReportAggregatesOnly(true);
+  Reporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::ClearRegisteredBenchmarks();
+  auto& f = reporter.figures;
+  f["images"] = static_cast<double>(images.size());
+  f["views"] = static_cast<double>(views.size());
+  f["corners"] = static_cast<double>(corners);
+  f["calibrate_s"] = 1e-3 * f["detect_ms_per_image"] * static_cast<double>(images.size()) + f["opencv_start_s"] +
+                     f["ceres_solve_s"];
   return Finish(reporter.figures, json_file);
 }
 

@@ -36,4 +36,14 @@ int BenchControl(const std::string& scenario_file, const std::string& json_file)
 /// same frame: mask_ms, mask_and_corners_ms, fast_ms and their ratios.
 int BenchMask(const std::string& scenario_file, const std::string& json_file);
 
+/// Camera calibration on a dataset of target images (murk calibrate
+/// intrinsics, radtan): the AprilGrid or checkerboard detection per image
+/// (median over the images; the images decoded beforehand), OpenCV's
+/// calibrateCamera (the start) and murk's Ceres solve with its covariance
+/// on all the views.  Figures: detect_ms_per_image, opencv_start_s,
+/// ceres_solve_s, views, corners, and calibrate_s (what one calibration
+/// of the dataset costs: detection of every image + start + solve).
+int BenchCalibrate(const std::string& dataset, const std::string& camera, const std::string& target_file,
+                   const std::string& json_file);
+
 }  // namespace murk::tools

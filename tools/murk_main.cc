@@ -51,6 +51,7 @@ constexpr const char* kUsage =
     "       murk render SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
     "       murk mask SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
     "       murk bench physics|control|render|mask|loop|sweep [--scenario FILE] [--json FILE] [--threads N]\n"
+    "       murk bench calibrate [--dataset DIR] [--camera camN] [--target FILE] [--json FILE]\n"
     "       murk replay DATASET|BAG [--calib RIG.yaml] [--out DIR] [--set estimator.key=value]...\n"
     "       murk eval --gt FILE --est FILE [--align none|posyaw|se3|sim3] [--delta D] [--delta-unit m|f]\n"
     "                 [--max-diff S] [--json FILE] [--plot FILE.png]\n"
@@ -272,8 +273,22 @@ int Run(const std::vector<std::string>& args) {
 }
 
 int Bench(const std::vector<std::string>& args) {
-  if (args.size() < 2) throw UsageError("bench needs a target: physics, control, render, mask, loop");
+  if (args.size() < 2) throw UsageError("bench needs a target: physics, control, render, mask, loop, calibrate");
   const std::string target = args[1];
+  if (target == "calibrate") {
+    // The real EuRoC calibration images unless told otherwise.
+    std::string dataset = std::string(MURK_SOURCE_DIR) + "/../shared/data/euroc_calib_aprilgrid", camera = "cam0",
+                target_file, json_file;
+    for (std::size_t i = 2; i < args.size(); ++i) {
+      if (args[i] == "--dataset") dataset = TakeValue(args, i);
+      else if (args[i] == "--camera") camera = TakeValue(args, i);
+      else if (args[i] == "--target") target_file = TakeValue(args, i);
+      else if (args[i] == "--json") json_file = TakeValue(args, i);
+      else throw UsageError("unknown option " + args[i]);
+    }
+    if (target_file.empty()) target_file = dataset + "/target.yaml";
+    return murk::tools::BenchCalibrate(dataset, camera, target_file, json_file);
+  }
   const bool camera_target = target == "render" || target == "mask" || target == "loop";
   std::string scenario_file =
       std::string(MURK_SOURCE_DIR) +
@@ -294,7 +309,7 @@ int Bench(const std::vector<std::string>& args) {
   if (target == "render") return murk::tools::BenchRender(scenario_file, json_file, threads);
   if (target == "mask") return murk::tools::BenchMask(scenario_file, json_file);
   if (target == "loop") return murk::tools::BenchLoop(scenario_file, json_file, threads);
-  throw UsageError("unknown bench target " + target + " (targets: physics, control, render, mask, loop)");
+  throw UsageError("unknown bench target " + target + " (targets: physics, control, render, mask, loop, calibrate)");
 }
 
 // A positive number for `option`, or a UsageError naming it.
