@@ -88,13 +88,13 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
   for (std::size_t c = 0; c < 2; ++c) {
     if (files[c].first->path.empty()) continue;
     const std::string key = std::string("sensors.calibration.") + (c == 0 ? "visible" : "thermal");
-    const CameraCalibration file = drivers::ReadCameraSensorYaml(files[c].first->path);
-    const CameraIntrinsics &k = file.intrinsics, &truth = files[c].second->intrinsics;
+    const CameraCalibration calibration = drivers::ReadCameraSensorYaml(files[c].first->path);
+    const CameraIntrinsics &k = calibration.intrinsics, &truth = files[c].second->intrinsics;
     if (k.width != truth.width || k.height != truth.height)
       throw ConfigError(Locate(doc, key) + ": " + files[c].first->path + " is for " + std::to_string(k.width) + "x" +
                         std::to_string(k.height) + " images, the camera's are " + std::to_string(truth.width) + "x" +
                         std::to_string(truth.height));
-    s.calibration_files[c] = file;
+    s.calibration_files[c] = calibration;
   }
   for (const char* cam : {"visible", "thermal"}) {
     const auto& m = std::string(cam) == "visible" ? p.estimator.entropy_mask.visible

@@ -354,6 +354,37 @@ TEST(SyntheticCalibration, OutliersAreRemoved) {
   ExpectRecovered(truth, sol, 0, 0.2);
 }
 
+// The pose of a known camera from one view (calibrate imu's target poses):
+// both models, corners with 0.2 px of noise and three of them 8 px off.
+TEST(SolveTargetPose, RecoversThePoseAndDropsOutliers) {
+  const Target target;
+  for (const DistortionModel m : {DistortionModel::kRadTan, DistortionModel::kEquidistant}) {
+    const CameraParams camera = Camera(m);
+    Synthetic s = MakeViews(target, {camera}, {Eigen::Isometry3d::Identity()}, 5, 0.2, 3);
+    for (std::size_t f = 0; f < s.T_C0_T.size(); ++f) {
+      Detection d = s.views[0][f];
+      for (std::size_t i : {3u, 17u, 29u}) d.uv[i] += Eigen::Vector2d(8.0, -5.0);
+      double rms = 0.0;
+      int outliers = 0;
+      const Eigen::Isometry3d T = SolveTargetPose(target, camera, d, &rms, &outliers);
+      const Eigen::Isometry3d& truth = s.T_C0_T[f];
+      EXPECT_LT(Eigen::AngleAxisd(truth.linear().transpose() * T.linear()).angle() * 180 / M_PI, 0.2) << Name(m);
+      EXPECT_LT((T.translation() - truth.translation()).norm(), 3e-3) << Name(m);
+      EXPECT_EQ(outliers, 3) << Name(m);
+      EXPECT_NEAR(rms, 0.2 * std::sqrt(2.0), 0.08) << Name(m);
+      // The pose is the one of the view without the three: they had no say.
+      Detection clean;
+      for (std::size_t i = 0; i < d.size(); ++i)
+        if (i != 3 && i != 17 && i != 29) clean.ids.push_back(d.ids[i]), clean.uv.push_back(d.uv[i]);
+      int clean_outliers = -1;
+      const Eigen::Isometry3d T_clean = SolveTargetPose(target, camera, clean, nullptr, &clean_outliers);
+      EXPECT_EQ(clean_outliers, 0);
+      EXPECT_LT(Eigen::AngleAxisd(T_clean.linear().transpose() * T.linear()).angle(), 1e-5) << Name(m);  // solver tolerance
+      EXPECT_LT((T.translation() - T_clean.translation()).norm(), 1e-5) << Name(m);
+    }
+  }
+}
+
 TEST(SyntheticCalibration, RecoversStereoExtrinsics) {
   const Target target;
   CameraParams cam1 = Camera(DistortionModel::kRadTan);

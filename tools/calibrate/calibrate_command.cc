@@ -654,7 +654,7 @@ int CalibrateImu(const CalibrateOptions& o) {
   CheckViews(v, o, target);
   std::vector<CameraOrientation> orientations;
   int poor = 0;
-  std::string views_csv = "camera,view,image,corners,pose_rms_px,used\n";
+  std::string views_csv = "camera,view,image,corners,outliers,pose_rms_px,used\n";
   for (std::size_t i = 0; i < v.images.size(); ++i) {
     if (v.detections[i].size() < kMinPoseCorners) continue;
     char* end = nullptr;
@@ -663,10 +663,11 @@ int CalibrateImu(const CalibrateOptions& o) {
       throw ConfigError(folder + ": calibrate imu needs an EuRoC ASL dataset (time stamps in data.csv), image " +
                         v.images[i].path + " has none");
     double rms = 0.0;
-    const Eigen::Isometry3d T_C_T = SolveTargetPose(target, known, v.detections[i], &rms);
+    int outliers = 0;
+    const Eigen::Isometry3d T_C_T = SolveTargetPose(target, known, v.detections[i], &rms, &outliers);
     char line[400];
-    std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%.4f,%d\n", camera.c_str(), v.images[i].key.c_str(),
-                  v.images[i].path.c_str(), v.detections[i].size(), rms, rms <= kMaxPoseRmsPx ? 1 : 0);
+    std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%d,%.4f,%d\n", camera.c_str(), v.images[i].key.c_str(),
+                  v.images[i].path.c_str(), v.detections[i].size(), outliers, rms, rms <= kMaxPoseRmsPx ? 1 : 0);
     views_csv += line;
     if (rms > kMaxPoseRmsPx) {  // a wrong detection: its pose is not to be trusted
       ++poor;

@@ -3,6 +3,7 @@
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 
@@ -251,7 +252,7 @@ RigSolution SolveRig(const Target& target, const RigProblem& problem_in, const S
 }
 
 Eigen::Isometry3d SolveTargetPose(const Target& target, const CameraParams& camera, const Detection& detection,
-                                  double* rms_px) {
+                                  double* rms_px, int* outliers, const SolveParams& params) {
   if (detection.size() < 4) throw std::invalid_argument("SolveTargetPose: fewer than 4 corners");
   std::vector<cv::Point3d> object;
   std::vector<cv::Point2d> image;
@@ -270,31 +271,44 @@ Eigen::Isometry3d SolveTargetPose(const Target& target, const CameraParams& came
   double aa[3] = {rvec.at<double>(0), rvec.at<double>(1), rvec.at<double>(2)};
   double p[3] = {tvec.at<double>(0), tvec.at<double>(1), tvec.at<double>(2)};
 
-  ceres::Problem problem;
+  // Solved twice, as SolveRig: all corners, then those within
+  // outlier_factor × RMS (the RMS reported is theirs).
   std::array<double, 4> k = camera.k, dist = camera.d;
-  for (std::size_t i = 0; i < detection.size(); ++i)
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionError, 2, 4, 4, 3, 3>(new ReprojectionError{
-                                 camera.model, target.Point(detection.ids[i]), detection.uv[i]}),
-                             new ceres::HuberLoss(1.0), k.data(), dist.data(), aa, p);
-  problem.SetParameterBlockConstant(k.data());
-  problem.SetParameterBlockConstant(dist.data());
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 50;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-
+  auto residual = [&](std::size_t i) {
+    double r[2] = {0.0, 0.0};
+    ReprojectionError{camera.model, target.Point(detection.ids[i]), detection.uv[i]}(k.data(), dist.data(), aa, p, r);
+    return std::hypot(r[0], r[1]);
+  };
+  std::vector<bool> inlier(detection.size(), true);
+  double rms = 0.0;
+  for (int pass = 0; pass < 2; ++pass) {
+    ceres::Problem problem;
+    for (std::size_t i = 0; i < detection.size(); ++i)
+      if (inlier[i])
+        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<ReprojectionError, 2, 4, 4, 3, 3>(
+                                     new ReprojectionError{camera.model, target.Point(detection.ids[i]), detection.uv[i]}),
+                                 new ceres::HuberLoss(params.huber_px), k.data(), dist.data(), aa, p);
+    problem.SetParameterBlockConstant(k.data());
+    problem.SetParameterBlockConstant(dist.data());
+    ceres::Solver::Options options;
+    options.linear_solver_type = ceres::DENSE_QR;
+    options.max_num_iterations = 50;
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &problem, &summary);
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t i = 0; i < detection.size(); ++i)
+      if (inlier[i]) sum += std::pow(residual(i), 2), ++n;
+    rms = std::sqrt(sum / std::max(n, 1));
+    if (pass == 1) break;
+    int kept = 0;
+    for (std::size_t i = 0; i < detection.size(); ++i) kept += (inlier[i] = residual(i) <= params.outlier_factor * rms);
+    if (kept < 4) break;  // too few left: keep the first solve
+  }
+  if (rms_px) *rms_px = rms;
+  if (outliers) *outliers = static_cast<int>(std::count(inlier.begin(), inlier.end(), false));
   const PoseBlocks b = {aa[0], aa[1], aa[2], p[0], p[1], p[2]};
   const Eigen::Isometry3d T_C_T = FromBlocks(b);
-  if (rms_px) {
-    double sum = 0.0;
-    for (std::size_t i = 0; i < detection.size(); ++i) {
-      double r[2] = {0.0, 0.0};
-      ReprojectionError{camera.model, target.Point(detection.ids[i]), detection.uv[i]}(k.data(), dist.data(), aa, p, r);
-      sum += r[0] * r[0] + r[1] * r[1];
-    }
-    *rms_px = std::sqrt(sum / static_cast<double>(detection.size()));
-  }
   return T_C_T;
 }
 

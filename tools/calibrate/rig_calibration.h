@@ -81,10 +81,12 @@ RigSolution SolveRig(const Target& target, const RigProblem& problem, const Solv
 /// The target's pose in a camera of known calibration, T_C_T, from one
 /// view's detection: OpenCV's planar PnP (IPPE) on the undistorted corners,
 /// then the reprojection error of the file comment minimised over the six
-/// pose parameters alone (Ceres, Huber).  `rms_px` (if given) gets the
-/// RMS of the corners' residuals.  Needs at least 4 corners.
+/// pose parameters alone (Ceres, Huber), corners beyond outlier_factor ×
+/// RMS dropped and solved again.  `rms_px` (if given) gets the RMS of the
+/// remaining corners' residuals, `outliers` how many were dropped.  Needs
+/// at least 4 corners.
 Eigen::Isometry3d SolveTargetPose(const Target& target, const CameraParams& camera, const Detection& detection,
-                                  double* rms_px = nullptr);
+                                  double* rms_px = nullptr, int* outliers = nullptr, const SolveParams& params = {});
 
 /// Residual RMS sqrt(mean |r|²) of `observations` for the given parameters
 /// (all observations, no robust loss).
