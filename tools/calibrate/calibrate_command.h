@@ -18,7 +18,8 @@
 // timeshift_cam_imu; calibration.json (R_B_C, rotation_rpy_rad as murk's
 // CameraMount has it, time_offset_s, their 1σ, the gyro bias, the first
 // guesses, the RMS); rates.csv (the camera's rates in the IMU frame against
-// the gyro's, at the solution) and report.html with rates.png.
+// the gyro's, at the solution); views.csv (per view: corners, outliers,
+// pose RMS, used) and report.html with rates.png.
 // Bad input (no detections, too few views, a broken target file, coverage
 // too thin to determine the parameters) throws ConfigError before anything
 // is written.
