@@ -116,13 +116,16 @@ if(MURK_HAVE_ROS1)
   target_link_libraries(euroc_to_bag PRIVATE murk_drivers)
   # roscore, murk_ros, rosbag play and record on 127.0.0.1: the node's
   # odometry against the ground truth of the real EuRoC clip and of a bag
-  # recorded from a short simulated flight.
+  # recorded from a short simulated flight.  The bag plays in real time, so
+  # these run alone (RUN_SERIAL): beside tools.calibrate_sim's two busy
+  # cores the node fell behind the sim bag and ended 0.35 m off (0.016 m
+  # alone).
   add_test(NAME drivers.field_binary COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/field_binary_test.sh"
            $<TARGET_FILE:murk_ros>)
   foreach(bag euroc sim)
     add_test(NAME drivers.ros_node_${bag} COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/ros_node_test.sh" ${bag}
              $<TARGET_FILE:murk_ros> $<TARGET_FILE:euroc_to_bag> $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}"
              "${MURK_DATA_DIR}")
-    set_tests_properties(drivers.ros_node_${bag} PROPERTIES TIMEOUT 150)
+    set_tests_properties(drivers.ros_node_${bag} PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)
   endforeach()
 endif()
