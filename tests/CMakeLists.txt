@@ -98,7 +98,7 @@ target_compile_definitions(scenarios_replay_test PRIVATE MURK_DATA_DIR="${MURK_D
 # calibrations; the real EuRoC calibration images against the published
 # calibration; and the command on bad input (exit 2, one line, no folder).
 murk_test(tools/calibrate_test.cc LIBS murk_calibrate murk_models opencv_calib3d opencv_imgcodecs)
-murk_test(tools/imu_calibration_test.cc LIBS murk_calibrate murk_models)
+murk_test(tools/imu_calibration_test.cc LIBS murk_calibrate murk_models murk_estimator)
 murk_test(tools/calibrate_real_test.cc LIBS murk_calibrate murk_drivers nlohmann_json::nlohmann_json)
 target_compile_definitions(tools_calibrate_real_test PRIVATE MURK_DATA_DIR="${MURK_DATA_DIR}")
 add_test(NAME tools.calibrate_cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/calibrate_cli_test.sh"

@@ -17,7 +17,7 @@ add_library(murk_calibrate STATIC calibrate/target.cc calibrate/image_set.cc cal
             calibrate/opencv_calibration.cc calibrate/imu_calibration.cc calibrate/calibrate_command.cc)
 target_include_directories(murk_calibrate PUBLIC "${view}")
 target_link_libraries(murk_calibrate PUBLIC murk_models Ceres::ceres opencv_core
-                      PRIVATE murk_drivers murk_python_script apriltag::apriltag opencv_imgproc opencv_imgcodecs
+                      PRIVATE murk_drivers murk_estimator murk_python_script apriltag::apriltag opencv_imgproc opencv_imgcodecs
                               opencv_calib3d nlohmann_json::nlohmann_json yaml-cpp)
 
 add_executable(murk murk_main.cc bench.cc eval_command.cc mask_command.cc render_command.cc)

@@ -200,9 +200,11 @@ TEST(ImageSet, ReadsEurocAndImageFolders) {
   ASSERT_EQ(asl.size(), 2u);
   EXPECT_EQ(asl[0].key, "1403715273262142976");
   EXPECT_EQ(asl[1].path, (root / "asl" / "mav0" / "cam1" / "data" / "1403715273312143104.png").string());
+  EXPECT_EQ(asl[1].stamp_ns, std::optional<std::int64_t>(1403715273312143104));
   const std::vector<ImageFile> folder = ListImages((root / "folder").string(), "cam0");
   ASSERT_EQ(folder.size(), 3u);
   EXPECT_EQ(folder[0].key, "1");
+  EXPECT_FALSE(folder[0].stamp_ns.has_value());  // a file named 1.png is not a time stamp
   EXPECT_EQ(folder[1].key, "2");
   EXPECT_EQ(folder[2].key, "10");
 

@@ -9,16 +9,14 @@
 #include <functional>
 #include <random>
 
+#include "estimator/so3.h"
 #include "models/params.h"
 #include "tools/calibrate/imu_calibration.h"
 
 namespace murk::calibrate {
 namespace {
 
-Eigen::Quaterniond Exp(const Eigen::Vector3d& phi) {
-  const double a = phi.norm();
-  return a > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(a, phi / a)) : Eigen::Quaterniond::Identity();
-}
+using estimator::ExpQ;
 
 double AngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return Eigen::AngleAxisd(a.conjugate() * b).angle();
@@ -38,7 +36,7 @@ TEST(IntegrateGyro, ConstantRateIsOneExponential) {
   const std::vector<ImuSample> imu = GyroSamples(200.0, 2.0, [&](double) { return w; });
   // Over [0.1234, 1.5678] s, ends between samples.
   const Eigen::Quaterniond q = IntegrateGyro(imu, 0, 0.1234, 1.5678, bias);
-  EXPECT_LT(AngleBetween(q, Exp((w - bias) * (1.5678 - 0.1234))), 1e-12);
+  EXPECT_LT(AngleBetween(q, ExpQ((w - bias) * (1.5678 - 0.1234))), 1e-12);
 }
 
 TEST(IntegrateGyro, FixedAxisRateIntegratesItsAngle) {
@@ -49,7 +47,7 @@ TEST(IntegrateGyro, FixedAxisRateIntegratesItsAngle) {
   const double a = 0.2, b = 1.7;
   const Eigen::Quaterniond q = IntegrateGyro(imu, 0, a, b, Eigen::Vector3d::Zero());
   const double angle = (b + b * b * b / 3) - (a + a * a * a / 3);
-  EXPECT_LT(AngleBetween(q, Exp(axis * angle)), 1e-6);
+  EXPECT_LT(AngleBetween(q, ExpQ(axis * angle)), 1e-6);
 }
 
 // A rig turning about all three axes: ω_B(t) a sum of sinusoids; the truth
@@ -74,13 +72,13 @@ Synthetic MakeSynthetic(double t_d, double camera_noise_rad, const std::function
   Eigen::Matrix3d R_B_C0;
   R_B_C0 << 0, 0, 1, -1, 0, 0, 0, -1, 0;
   s.R_B_C = Eigen::AngleAxisd(0.15, Eigen::Vector3d::UnitY()).toRotationMatrix() * R_B_C0 *
-            Exp(Eigen::Vector3d(0.01, -0.02, 0.015)).toRotationMatrix();
+            ExpQ(Eigen::Vector3d(0.01, -0.02, 0.015)).toRotationMatrix();
   std::mt19937_64 rng(7);
   std::normal_distribution<double> n(0.0, 1.0);
   const double duration = 30.0;
   // Truth at 20 kHz; the gyro at 200 Hz and the camera at 20 Hz sample it.
   constexpr double kFine = 20000.0;
-  const Eigen::Quaterniond q_T_W = Exp(Eigen::Vector3d(0.3, 0.2, -0.1));
+  const Eigen::Quaterniond q_T_W = ExpQ(Eigen::Vector3d(0.3, 0.2, -0.1));
   Eigen::Quaterniond q_W_B = Eigen::Quaterniond::Identity();
   const int steps = static_cast<int>(duration * kFine);
   for (int i = 0; i <= steps; ++i) {
@@ -91,10 +89,10 @@ Synthetic MakeSynthetic(double t_d, double camera_noise_rad, const std::function
     // A frame exposed at t is stamped t + t_d.
     if (i % 1000 == 0 && t + t_d > 0.5 && t + t_d < duration - 0.5) {
       const Eigen::Quaterniond q_T_C =
-          q_T_W * q_W_B * Eigen::Quaterniond(s.R_B_C) * Exp(camera_noise_rad * Eigen::Vector3d(n(rng), n(rng), n(rng)));
+          q_T_W * q_W_B * Eigen::Quaterniond(s.R_B_C) * ExpQ(camera_noise_rad * Eigen::Vector3d(n(rng), n(rng), n(rng)));
       s.camera.push_back({static_cast<std::int64_t>(std::llround((t + t_d) * 1e9)), q_T_C});
     }
-    q_W_B = (q_W_B * Exp(rate(t + 0.5 / kFine) / kFine)).normalized();
+    q_W_B = (q_W_B * ExpQ(rate(t + 0.5 / kFine) / kFine)).normalized();
   }
   return s;
 }
@@ -122,7 +120,7 @@ TEST(CalibrateCameraImu, RecoversRotationOffsetAndBias) {
 TEST(CalibrateCameraImu, DropsWrongPoses) {
   Synthetic s = MakeSynthetic(0.004, 0.0005, RigRate);
   // Five poses wrong by 10°: dropped as outliers, the result unharmed.
-  for (std::size_t k = 50; k < s.camera.size(); k += 97) s.camera[k].q_T_C = s.camera[k].q_T_C * Exp({0.17, 0, 0});
+  for (std::size_t k = 50; k < s.camera.size(); k += 97) s.camera[k].q_T_C = s.camera[k].q_T_C * ExpQ({0.17, 0, 0});
   const ImuCalibration c = CalibrateCameraImu(s.camera, s.imu, "synthetic");
   EXPECT_GT(c.pairs_dropped, 0);
   EXPECT_LT(Eigen::AngleAxisd(s.R_B_C.transpose() * c.R_B_C).angle() * 180.0 / M_PI, 0.03);

@@ -387,15 +387,12 @@ std::array<std::vector<std::string>, 2> PairKeys(const std::vector<CameraViews>&
   std::array<std::vector<std::int64_t>, 2> exposure;
   bool stamped = true;
   for (std::size_t c = 0; c < 2; ++c) {
-    stamped = stamped && fs::exists(fs::path(cams[c].folder) / "data.csv");
     const fs::path yaml = fs::path(cams[c].folder) / "sensor.yaml";
     const double offset_s = fs::exists(yaml) ? drivers::ReadCameraSensorYaml(yaml.string()).mount.time_offset_s : 0.0;
     for (const ImageFile& f : cams[c].images) {
       keys[c].push_back(f.key);
-      char* end = nullptr;
-      const long long s_ns = std::strtoll(f.key.c_str(), &end, 10);
-      stamped = stamped && end != f.key.c_str() && *end == '\0';
-      exposure[c].push_back(s_ns - static_cast<std::int64_t>(std::llround(offset_s * 1e9)));
+      stamped = stamped && f.stamp_ns.has_value();
+      exposure[c].push_back(f.stamp_ns.value_or(0) - static_cast<std::int64_t>(std::llround(offset_s * 1e9)));
     }
   }
   if (!stamped) return keys;
@@ -657,9 +654,7 @@ int CalibrateImu(const CalibrateOptions& o) {
   std::string views_csv = "camera,view,image,corners,outliers,pose_rms_px,used\n";
   for (std::size_t i = 0; i < v.images.size(); ++i) {
     if (v.detections[i].size() < kMinPoseCorners) continue;
-    char* end = nullptr;
-    const long long s_ns = std::strtoll(v.images[i].key.c_str(), &end, 10);
-    if (end == v.images[i].key.c_str() || *end != '\0')
+    if (!v.images[i].stamp_ns)
       throw ConfigError(folder + ": calibrate imu needs an EuRoC ASL dataset (time stamps in data.csv), image " +
                         v.images[i].path + " has none");
     double rms = 0.0;
@@ -673,7 +668,7 @@ int CalibrateImu(const CalibrateOptions& o) {
       ++poor;
       continue;
     }
-    orientations.push_back({s_ns, Eigen::Quaterniond(T_C_T.linear().transpose())});
+    orientations.push_back({*v.images[i].stamp_ns, Eigen::Quaterniond(T_C_T.linear().transpose())});
   }
   const ImuCalibration c = CalibrateCameraImu(orientations, imu, folder);
 

@@ -43,7 +43,7 @@ std::vector<ImageFile> ReadDataCsv(const fs::path& folder) {
       throw ConfigError(csv.string() + ":" + std::to_string(number) + ": expected 'timestamp [ns],filename'");
     const fs::path image = folder / "data" / name;
     if (!fs::exists(image)) throw ConfigError(csv.string() + ":" + std::to_string(number) + ": " + image.string() + ": no such file");
-    images.push_back({stamp, image.string()});
+    images.push_back({stamp, image.string(), std::stoll(stamp)});
   }
   return images;
 }
@@ -93,7 +93,7 @@ std::vector<ImageFile> ListImages(const std::string& dataset, const std::string&
       std::string ext = e.path().extension().string();
       std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
       if (e.is_regular_file() && (ext == ".jpg" || ext == ".jpeg" || ext == ".png"))
-        images.push_back({e.path().stem().string(), e.path().string()});
+        images.push_back({e.path().stem().string(), e.path().string(), std::nullopt});
     }
     std::sort(images.begin(), images.end(), KeyOrder);
   }

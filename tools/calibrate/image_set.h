@@ -8,6 +8,8 @@
 // Errors: ConfigError naming the folder or the file and line.
 #pragma once
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@ namespace murk::calibrate {
 struct ImageFile {
   std::string key;
   std::string path;
+  std::optional<std::int64_t> stamp_ns;  // an EuRoC dataset's data.csv stamp (none in an image folder)
 };
 
 /// The images of `camera` in `dataset`, in time (or name) order; at least one.

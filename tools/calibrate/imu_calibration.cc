@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "estimator/so3.h"
 #include "models/params.h"
 
 namespace murk::calibrate {
@@ -92,27 +93,6 @@ struct PairCost {
   }
 };
 
-Eigen::Vector3d Log(const Eigen::Quaterniond& q) {
-  const Eigen::AngleAxisd aa(q.normalized());
-  double angle = aa.angle();
-  Eigen::Vector3d axis = aa.axis();
-  if (angle > M_PI) {
-    angle = 2 * M_PI - angle;
-    axis = -axis;
-  }
-  return angle * axis;
-}
-
-// The left Jacobian of SO(3): Exp(φ + δ) ≈ Exp(J_l(φ)·δ)·Exp(φ).
-Eigen::Matrix3d LeftJacobian(const Eigen::Vector3d& phi) {
-  const double theta = phi.norm();
-  Eigen::Matrix3d K;
-  K << 0, -phi.z(), phi.y(), phi.z(), 0, -phi.x(), -phi.y(), phi.x(), 0;
-  if (theta < 1e-8) return Eigen::Matrix3d::Identity() + 0.5 * K;
-  return Eigen::Matrix3d::Identity() + (1 - std::cos(theta)) / (theta * theta) * K +
-         (theta - std::sin(theta)) / (theta * theta * theta) * K * K;
-}
-
 double Pearson(const std::vector<double>& x, const std::vector<double>& y) {
   const double n = static_cast<double>(x.size());
   double mx = 0, my = 0;
@@ -164,7 +144,7 @@ ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, 
     const double dt = 1e-9 * static_cast<double>(frames[k + 1].s_ns - frames[k].s_ns);
     if (dt > params.max_gap_s) continue;
     const Eigen::Quaterniond dq = frames[k].q_T_C.conjugate() * frames[k + 1].q_T_C;
-    rates.push_back({0.5 * (gyro.Seconds(frames[k].s_ns) + gyro.Seconds(frames[k + 1].s_ns)), Log(dq) / dt, k});
+    rates.push_back({0.5 * (gyro.Seconds(frames[k].s_ns) + gyro.Seconds(frames[k + 1].s_ns)), estimator::LogQ(dq) / dt, k});
   }
   if (rates.size() < 10)
     throw ConfigError(what + ": " + std::to_string(rates.size()) +
@@ -280,7 +260,8 @@ ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, 
       covariance.GetCovarianceBlock(&t_d, &t_d, &C_t);
       covariance.GetCovarianceBlock(bias, bias, C_b.data());
       const double s2 = sum / std::max(1, 3 * n - 7);
-      const Eigen::Matrix3d J = LeftJacobian(Eigen::Vector3d(aa[0], aa[1], aa[2]));
+      // δθ about B's axes = J_l(aa)·δaa, the left Jacobian J_l(φ) = J_r(φ)ᵀ.
+      const Eigen::Matrix3d J = estimator::RightJacobian(Eigen::Vector3d(aa[0], aa[1], aa[2])).transpose();
       out.rotation_sigma_rad = (s2 * J * C_aa * J.transpose()).diagonal().cwiseSqrt();
       out.time_offset_sigma_s = std::sqrt(s2 * C_t);
       out.gyro_bias_sigma = (s2 * C_b).diagonal().cwiseSqrt();

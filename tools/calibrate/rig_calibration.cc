@@ -301,9 +301,10 @@ Eigen::Isometry3d SolveTargetPose(const Target& target, const CameraParams& came
       if (inlier[i]) sum += std::pow(residual(i), 2), ++n;
     rms = std::sqrt(sum / std::max(n, 1));
     if (pass == 1) break;
-    int kept = 0;
-    for (std::size_t i = 0; i < detection.size(); ++i) kept += (inlier[i] = residual(i) <= params.outlier_factor * rms);
-    if (kept < 4) break;  // too few left: keep the first solve
+    std::vector<bool> within(detection.size());
+    for (std::size_t i = 0; i < detection.size(); ++i) within[i] = residual(i) <= params.outlier_factor * rms;
+    if (std::count(within.begin(), within.end(), true) < 4) break;  // too few left: the first solve, all corners
+    inlier = within;
   }
   if (rms_px) *rms_px = rms;
   if (outliers) *outliers = static_cast<int>(std::count(inlier.begin(), inlier.end(), false));
