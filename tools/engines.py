@@ -9,8 +9,8 @@ A run is a dict: {"scenario", "seed", "sets": ["key=value", ...],
 "host": where it ran}.  A run is finished when its folder exists: `murk run`
 writes under FOLDER.partial-<pid> and renames it into place when it ends, and
 the Dask client writes a fetched run the same way, so a folder is whole or
-absent.  A stopped run leaves at most a .partial-* folder, which
-remove_stale_partials() deletes before a rerun.
+absent.  A stopped run leaves at most a .partial-* folder and its FOLDER.log,
+which remove_stale_partials() deletes before a rerun.
 
   engine = LocalEngine(murk, jobs) | DaskEngine(murk, "tcp://host:8786")
   engine.submit(run); run, outcome = engine.next_done(); engine.stop()
@@ -117,6 +117,8 @@ def remove_stale_partials(folder):
     FOLDER.log."""
     for stale in glob.glob(folder + ".partial-*"):
         shutil.rmtree(stale, ignore_errors=True)
+    if not os.path.isdir(folder) and os.path.exists(folder + ".log"):
+        os.remove(folder + ".log")
 
 
 def _die_with_parent():

@@ -209,10 +209,24 @@ def optimise(study, optuna, engine, space, seeds, metric, agg, n_trials, base_ru
     from optuna.trial import TrialState
     finished = lambda: len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED,
                                                                       TrialState.FAIL)))
-    active = []
-    # An interrupted study's running trials go on (their finished flights are reused).
-    for ft in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        active.append(ActiveTrial(optuna.trial.Trial(study, ft._trial_id), ft.params, setting_dir(out, ft.params)))
+    def begin(trial):
+        """A trial's setting and its folder. Parameters the trial already holds keep their values, so a
+        trial interrupted before all were suggested gets the rest now, not the scenario's defaults."""
+        params = suggest(trial, space)
+        folder = setting_dir(out, params)
+        os.makedirs(folder, exist_ok=True)
+        engines.write_atomically(os.path.join(folder, "setting.yaml"),
+                                 overlay_text(params, ["trial %d of %s" % (trial.number, out)]))
+        return ActiveTrial(trial, params, folder)
+
+    # An interrupted study's running trials go on (their finished flights are
+    # reused); the flights the kill stopped leave nothing, even if a trial is
+    # pruned before it flies them again.
+    active = [begin(optuna.trial.Trial(study, ft._trial_id))
+              for ft in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))]
+    for at in active:
+        for seed in seeds:
+            engines.remove_stale_partials(os.path.join(at.folder, "seed-%d" % seed))
     progress = engines.Progress("tune", n_trials, finished(), unit="trials")
     inflight = {}  # run folder → ActiveTrial
 
@@ -252,13 +266,7 @@ def optimise(study, optuna, engine, space, seeds, metric, agg, n_trials, base_ru
                     active.remove(at)
                     progress.finished(len(inflight))
             while len(active) < engine.capacity and finished() + len(active) < n_trials:
-                trial = study.ask()
-                params = suggest(trial, space)
-                folder = setting_dir(out, params)
-                os.makedirs(folder, exist_ok=True)
-                engines.write_atomically(os.path.join(folder, "setting.yaml"),
-                                         overlay_text(params, ["trial %d of %s" % (trial.number, out)]))
-                at = ActiveTrial(trial, params, folder)
+                at = begin(study.ask())
                 active.append(at)
                 if settle(at):
                     active.remove(at)

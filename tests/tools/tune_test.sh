@@ -54,9 +54,10 @@ assert len(after) == 4 and all(t["state"] in ("COMPLETE", "PRUNED") for t in aft
 assert 1 <= sum(t["state"] == "COMPLETE" for t in before) and len(before) < 4 + 1, before
 running = [t["number"] for t in before if t["state"] == "RUNNING"]
 for b in before:  # the trials before the kill are the same trials, the running ones finished
-    a = after[b["number"]]
-    assert a["params"] == b["params"], (a, b)
+    a = after[b["number"]]  # (a trial killed while it was being suggested got the rest of its setting)
+    assert all(a["params"].get(k) == v for k, v in b["params"].items()), (a, b)
     assert b["state"] == "RUNNING" or a["state"] == b["state"], (a, b)
+assert all(len(a["params"]) == 3 for a in after), after  # every trial flew a whole setting
 # Each setting's flights are there once: per setting, the seeds it was flown on.
 flown = sorted(glob.glob(os.path.join(out, "runs", "p-*", "seed-*")))
 expected = {(json.dumps(t.params, sort_keys=True), a) for t in s.trials for a in t.user_attrs if a.startswith("seed_")}
@@ -89,6 +90,29 @@ import tune
 m = json.load(open(sys.argv[2]))
 missing = [o for o in tune.OBJECTIVES if not isinstance(m.get(o), (int, float))]
 assert not missing, missing
+PY
+
+# A kill between a trial's ask and its last suggestion leaves a RUNNING trial
+# with part of a setting: the resumed study draws the rest, it does not fly
+# the scenario's defaults for them (which once became best.yaml's empty setting).
+cp -r "$tmp/t" "$tmp/p"
+"$py" - "$tmp/p" <<'PY'
+import optuna, sys
+optuna.logging.set_verbosity(optuna.logging.WARNING)
+s = optuna.load_study(study_name="murk", storage="sqlite:///%s/study.db" % sys.argv[1])
+s.ask().suggest_int("estimator.ekf.max_landmarks", 12, 30)
+PY
+MURK_BINARY="$murk" "$py" "$src/tools/tune.py" "${study[@]}" --trials 5 --out "$tmp/p" >/dev/null 2>"$tmp/err4"
+code=$?
+"$py" - "$tmp/p" <<'PY' && ok "a trial killed mid-suggestion is completed: $(cat "$tmp/p/partial.txt")" || { fail "partial trial (exit $code)"; cat "$tmp/err4"; }
+import glob, optuna, os, sys
+optuna.logging.set_verbosity(optuna.logging.WARNING)
+s = optuna.load_study(study_name="murk", storage="sqlite:///%s/study.db" % sys.argv[1])
+t = s.trials[4]
+assert len(s.trials) == 5 and t.state.name in ("COMPLETE", "PRUNED") and len(t.params) == 3, s.trials
+assert all(len([l for l in open(f) if not l.startswith("#")]) == 3
+           for f in glob.glob(os.path.join(sys.argv[1], "runs", "p-*", "setting.yaml")))
+open(os.path.join(sys.argv[1], "partial.txt"), "w").write("trial 4 %s with %s" % (t.state.name.lower(), t.params))
 PY
 
 expect_bad() { # name, expected stderr substring, space file text, args...
