@@ -12,7 +12,16 @@ murk="$1"; src="$2"
 py=/usr/bin/python3
 tmp="$(mktemp -d)"
 pids=()
-cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done; wait 2>/dev/null; rm -rf "$tmp"; }
+# Workers first, then the scheduler; a process that SIGTERM does not end in
+# 5 s is killed (a worker told to stop while its scheduler closes can hang).
+cleanup() {
+  for ((i = ${#pids[@]} - 1; i >= 0; i--)); do
+    kill "${pids[i]}" 2>/dev/null || continue
+    for _ in $(seq 50); do kill -0 "${pids[i]}" 2>/dev/null || break; sleep 0.1; done
+    kill -KILL "${pids[i]}" 2>/dev/null
+  done
+  wait 2>/dev/null; rm -rf "$tmp"
+}
 trap cleanup EXIT
 failures=0
 ok() { echo "ok   $1"; }
