@@ -46,15 +46,15 @@ Tags TagsSeenAt(const Scenario& scenario, double time_s) {
 
 // The counts of the suite's run: head-on, 2 m from the board (t = 4.6 s),
 // the visible image holds all 36 tags and finds 35, the thermal one (45°
-// across) holds about 16 whole and finds 9; turned by 0.3 rad (t = 7.5 s)
-// 27 and 7.  libapriltag misses tags of the thermal image more often
-// (docs/calibration.md); the bounds leave a margin below these counts.
+// across) holds about 16 whole and finds 12 (9 before the detector grew
+// the white, docs/calibration.md); turned by 0.3 rad (t = 7.5 s) 27 and 9.
+// The bounds leave a margin below these counts.
 TEST(CalibTarget, BothCamerasSeeTheBoardHeadOnAndTurned) {
   const Scenario scenario = LoadScenario(kScenario, HalfResolutionCameras());
   const struct {
     double time_s;
     int visible, thermal;
-  } cases[] = {{4.6, 30, 6}, {7.5, 22, 5}};
+  } cases[] = {{4.6, 30, 10}, {7.5, 22, 7}};
   for (const auto& c : cases) {
     const Tags seen = TagsSeenAt(scenario, c.time_s);
     std::printf("t = %.1f s: tags found: visible %d, thermal %d (not inverted: %d)\n", c.time_s, seen.visible,

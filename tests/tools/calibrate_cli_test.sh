@@ -37,7 +37,7 @@ expect_bad too_few_views "few/cam0: too few views: the target found in 3 of 3 im
   intrinsics "$tmp/few" --camera cam0 --target "$target"
 # Ten views of the board in one corner of the image: the edges are not seen.
 mkdir -p "$tmp/corner/cam0"; for i in $(seq 0 9); do cp "$data/cam0/20.jpg" "$tmp/corner/cam0/$i.jpg"; done
-expect_bad degenerate_coverage "corner/cam0: degenerate coverage: the target's corners reach 27 % of the image" \
+expect_bad degenerate_coverage "corner/cam0: degenerate coverage: the target's corners reach 28 % of the image" \
   intrinsics "$tmp/corner" --camera cam0 --target "$target"
 # One view that fills most of the image, ten times: nothing determines the focal length.
 mkdir -p "$tmp/same/cam0"; for i in $(seq 0 9); do cp "$data/cam0/42.jpg" "$tmp/same/cam0/$i.jpg"; done

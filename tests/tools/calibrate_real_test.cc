@@ -4,16 +4,20 @@
 // (euroc_v1_01_micro/mav0/camN/sensor.yaml): fu, fv within 0.5 %, cu, cv
 // within 3 px, RMS below 0.4 px, at least as close as OpenCV's
 // calibrateCamera on the same detections; the stereo baseline within 2 mm
-// of the published T_BS's.
+// of the published T_BS's.  The detector finds the tags whose corners touch
+// the grid's squares (a white growth), at the corners the plain image gives.
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <fstream>
+#include <set>
 
 #include "drivers/kalibr_yaml.h"
 #include "tools/calibrate/calibrate_command.h"
+#include "tools/calibrate/image_set.h"
+#include "tools/calibrate/target.h"
 
 namespace murk::calibrate {
 namespace {
@@ -51,6 +55,41 @@ void ExpectNearPublished(const nlohmann::json& cam, const CameraIntrinsics& ref)
   EXPECT_LT(cam["rms_px"].get<double>(), 0.4) << name;
   EXPECT_GE(cam["views_used"].get<int>(), 40) << name;
   EXPECT_LE(Distance(k, ref), Distance(cam["opencv"]["intrinsics"], ref)) << name << ": OpenCV is closer";
+}
+
+int TagCount(const Detection& d) {
+  std::set<int> tags;
+  for (const int id : d.ids) tags.insert(id / 4);
+  return static_cast<int>(tags.size());
+}
+
+// EuRoC views in which the plain image's tags and grid squares are one dark
+// region for libapriltag: growing the white by a pixel finds many more
+// tags (12, 16, 22 tags plain; 25, 29, 32 with growth when this was
+// written), and a corner found both ways is the same point.  Before the
+// saddle test, 3 corners of the plain images of cam0 lay 3.9–6.4 px off,
+// inside a grid square (31.jpg among them).
+TEST(CalibrateReal, GrowingTheWhiteFindsTheTagsTouchingTheGridSquares) {
+  const Target target = ReadTarget((kData / "target.yaml").string());
+  DetectionParams plain, grown_only;
+  plain.apriltag_white_growth_px = {0};
+  grown_only.apriltag_white_growth_px = {1};
+  for (const char* image : {"24.jpg", "27.jpg", "31.jpg"}) {
+    const cv::Mat grey = ReadGrey8((kData / "cam0" / image).string());
+    const Detection with_plain = Detect(target, grey, plain), both = Detect(target, grey);
+    EXPECT_GE(TagCount(both), TagCount(with_plain) + 5) << image;
+    const Detection with_grown = Detect(target, grey, grown_only);
+    std::map<int, Eigen::Vector2d> at;
+    for (std::size_t i = 0; i < with_plain.size(); ++i) at[with_plain.ids[i]] = with_plain.uv[i];
+    int common = 0;
+    for (std::size_t i = 0; i < with_grown.size(); ++i) {
+      const auto it = at.find(with_grown.ids[i]);
+      if (it == at.end()) continue;
+      ++common;
+      EXPECT_LT((with_grown.uv[i] - it->second).norm(), 0.05) << image << " corner " << with_grown.ids[i];
+    }
+    EXPECT_GE(common, 8) << image;
+  }
 }
 
 TEST(CalibrateReal, EurocIntrinsicsMatchThePublishedCalibration) {

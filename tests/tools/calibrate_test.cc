@@ -115,6 +115,42 @@ TEST(Target, AprilGridLayoutIsKalibrs) {
   EXPECT_LT((t.Point(4 * 35 + 2) - Eigen::Vector3d(5 * 0.1144 + 0.088, 5 * 0.1144 + 0.088, 0)).norm(), 1e-12);
 }
 
+// GrowQuad against its closed forms: a (2r+1)² max filter moves an
+// axis-aligned square's corners by (±r, ±r) and a diamond's by 2r along
+// its axes (its edges, normals (±1, ±1)/√2, move by r·√2).
+TEST(Target, GrowQuadMovesEdgesAsTheMaxFilter) {
+  const std::vector<Eigen::Vector2d> square{{10, 30}, {30, 30}, {30, 10}, {10, 10}};
+  const std::vector<Eigen::Vector2d> grown_square = GrowQuad(square, 1.5);
+  const std::vector<Eigen::Vector2d> want_square{{8.5, 31.5}, {31.5, 31.5}, {31.5, 8.5}, {8.5, 8.5}};
+  const std::vector<Eigen::Vector2d> diamond{{0, -5}, {5, 0}, {0, 5}, {-5, 0}};
+  const std::vector<Eigen::Vector2d> grown_diamond = GrowQuad(diamond, 1.0);
+  const std::vector<Eigen::Vector2d> want_diamond{{0, -7}, {7, 0}, {0, 7}, {-7, 0}};
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_LT((grown_square[i] - want_square[i]).norm(), 1e-12) << i;
+    EXPECT_LT((grown_diamond[i] - want_diamond[i]).norm(), 1e-12) << i;
+  }
+  // Growing by −r undoes growing by r (a general convex quad).
+  const std::vector<Eigen::Vector2d> quad{{3, 2}, {40, 7}, {35, 33}, {5, 28}};
+  const std::vector<Eigen::Vector2d> back = GrowQuad(GrowQuad(quad, 1.0), -1.0);
+  for (int i = 0; i < 4; ++i) EXPECT_LT((back[i] - quad[i]).norm(), 1e-9) << i;
+}
+
+// Spread: collinear corners (the two lower corners of a row of tags, as an
+// image edge leaves them) have none, so Detect returns no view; one whole
+// tag spreads s/2 each way.
+TEST(Target, SpreadOfCollinearCornersIsZero) {
+  const Target t;  // tag 0.088 m
+  Detection row, tag;
+  for (int i = 0; i < 6; ++i)
+    for (const int j : {0, 1}) row.ids.push_back(4 * i + j);
+  row.uv.resize(row.ids.size());
+  tag.ids = {28, 29, 30, 31};
+  tag.uv.resize(4);
+  EXPECT_LT(Spread(t, row), 1e-12);
+  EXPECT_NEAR(Spread(t, tag), 0.044, 1e-12);
+  EXPECT_EQ(t.FeatureSize(), 0.088);
+}
+
 std::string WriteFile(const std::string& name, const std::string& text) {
   const fs::path p = fs::temp_directory_path() / ("murk_calibrate_test_" + name);
   std::ofstream(p) << text;

@@ -1,8 +1,11 @@
 #include "tools/calibrate/target.h"
 
+#include <Eigen/Dense>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
+#include <complex>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -81,6 +84,10 @@ Eigen::Vector3d Target::Point(int id) const {
   return {x, y, 0.0};
 }
 
+double Target::FeatureSize() const {
+  return type == Type::kAprilGrid ? tag_size_m : std::min(col_spacing_m, row_spacing_m);
+}
+
 std::string Target::Describe() const {
   char b[160];
   if (type == Type::kAprilGrid)
@@ -124,7 +131,44 @@ Target ReadTarget(const std::string& path) {
 
 namespace {
 
-// Sub-pixel refinement of `uv` in place; false for corners it moved too far.
+// Bilinear grey value at (x, y), inside the image.
+double Sample(const cv::Mat& grey, double x, double y) {
+  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+  const double a = x - x0, b = y - y0;
+  const auto at = [&](int r, int c) { return static_cast<double>(grey.at<uint8_t>(r, c)); };
+  return (1 - b) * ((1 - a) * at(y0, x0) + a * at(y0, x0 + 1)) + b * ((1 - a) * at(y0 + 1, x0) + a * at(y0 + 1, x0 + 1));
+}
+
+// True when `c` is a saddle of the image, as every corner of an aprilgrid
+// (a tag's corner touching a grid square) and of a checkerboard is.  On the
+// circle of radius ρ around it, v(θ) ≈ m + a·cos(2θ − φ): with the Fourier
+// coefficients c_n = (1/K) Σ_k v(θ_k) e^{−i n θ_k} over K samples, a saddle
+// has |c₂| ≥ 2|c₁|, a peak-to-peak 4|c₂| of at least `min_contrast`, and v
+// crosses the midpoint of its range four times.  A point near an edge
+// (v ≈ m + a·cos(θ − φ)) or inside a blob fails: a corner libapriltag
+// fitted to a tag merged with a grid square lies inside the square, near
+// its edge (on EuRoC: |c₁| 59–64, |c₂| 2–14 there; 5–7 and 107–114 at the
+// true corner beside it).
+bool IsSaddle(const cv::Mat& grey, const cv::Point2f& c, double radius, double min_contrast) {
+  constexpr int kSamples = 32;
+  std::array<double, kSamples> v{};
+  std::complex<double> c1, c2;
+  for (int k = 0; k < kSamples; ++k) {
+    const double theta = 2 * M_PI * k / kSamples;
+    v[k] = Sample(grey, c.x + radius * std::cos(theta), c.y + radius * std::sin(theta));
+    c1 += v[k] * std::polar(1.0 / kSamples, -theta);
+    c2 += v[k] * std::polar(1.0 / kSamples, -2 * theta);
+  }
+  if (std::abs(c2) < 2 * std::abs(c1) || 4 * std::abs(c2) < min_contrast) return false;
+  const auto [lo, hi] = std::minmax_element(v.begin(), v.end());
+  const double mid = (*hi + *lo) / 2;
+  int crossings = 0;
+  for (int k = 0; k < kSamples; ++k) crossings += (v[k] > mid) != (v[(k + 1) % kSamples] > mid);
+  return crossings == 4;
+}
+
+// Sub-pixel refinement of `uv` in place; false for corners it moved too far
+// and for corners that are not saddles (IsSaddle).
 std::vector<bool> RefineCorners(const cv::Mat& grey, std::vector<cv::Point2f>& uv, const DetectionParams& p) {
   const std::vector<cv::Point2f> before = uv;
   cv::cornerSubPix(grey, uv, cv::Size(p.subpix_half_window_px, p.subpix_half_window_px), cv::Size(-1, -1),
@@ -133,7 +177,8 @@ std::vector<bool> RefineCorners(const cv::Mat& grey, std::vector<cv::Point2f>& u
   for (std::size_t i = 0; i < uv.size(); ++i) {
     const cv::Point2f d = uv[i] - before[i];
     ok[i] = std::hypot(d.x, d.y) <= p.max_subpix_shift_px && uv[i].x >= p.border_px && uv[i].y >= p.border_px &&
-            uv[i].x <= grey.cols - 1 - p.border_px && uv[i].y <= grey.rows - 1 - p.border_px;
+            uv[i].x <= grey.cols - 1 - p.border_px && uv[i].y <= grey.rows - 1 - p.border_px &&
+            IsSaddle(grey, uv[i], p.saddle_radius_px, p.min_saddle_contrast);
   }
   return ok;
 }
@@ -152,37 +197,50 @@ Detection DetectAprilGrid(const Target& target, const cv::Mat& grey, const Detec
   apriltag_detector_t* detector = apriltag_detector_create();
   apriltag_detector_add_family(detector, family);
   detector->nthreads = 1;
-  image_u8_t image{grey.cols, grey.rows, static_cast<int32_t>(grey.step), grey.data};
 
   // Tag corners p[0..3] wrap counter-clockwise from the tag's bottom left,
   // the order of Kalibr's corner ids 4i + j.  The grid's small black
-  // squares between the tags' corners make libapriltag's quad fit miss
-  // different tags at different decimations: the union over them, each tag
-  // from the finest decimation that finds it (cornerSubPix refines all).
+  // squares make libapriltag's quad fit miss different tags at different
+  // decimations and growths (see Detect): the union over them, each tag
+  // from the first pass that finds it (cornerSubPix refines all).
   const int tags = target.cols * target.rows;
   std::vector<bool> have(static_cast<std::size_t>(tags), false);
+  int found_tags = 0;
   std::vector<int> ids;
   std::vector<cv::Point2f> uv;
-  for (const float decimation : p.apriltag_decimations) {
-    detector->quad_decimate = decimation;
-    zarray_t* found = apriltag_detector_detect(detector, &image);
-    for (int k = 0; k < zarray_size(found); ++k) {
-      apriltag_detection_t* det = nullptr;
-      zarray_get(found, k, &det);
-      if (det->id >= tags || det->hamming > 0 || have[static_cast<std::size_t>(det->id)]) continue;
-      have[static_cast<std::size_t>(det->id)] = true;
-      for (int j = 0; j < 4; ++j) {
-        ids.push_back(4 * det->id + j);
-        uv.emplace_back(static_cast<float>(det->p[j][0]), static_cast<float>(det->p[j][1]));
+  for (const int growth : p.apriltag_white_growth_px) {
+    if (found_tags == tags) break;
+    cv::Mat grown;  // a new buffer: `grey` is refined on below, and it is the caller's
+    if (growth > 0)
+      cv::dilate(grey, grown, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(2 * growth + 1, 2 * growth + 1)));
+    else
+      grown = grey;
+    image_u8_t image{grown.cols, grown.rows, static_cast<int32_t>(grown.step), grown.data};
+    for (const float decimation : p.apriltag_decimations) {
+      detector->quad_decimate = decimation;
+      zarray_t* found = apriltag_detector_detect(detector, &image);
+      for (int k = 0; k < zarray_size(found); ++k) {
+        apriltag_detection_t* det = nullptr;
+        zarray_get(found, k, &det);
+        if (det->id >= tags || det->hamming > 0 || have[static_cast<std::size_t>(det->id)]) continue;
+        have[static_cast<std::size_t>(det->id)] = true;
+        ++found_tags;
+        std::vector<Eigen::Vector2d> quad;
+        for (int j = 0; j < 4; ++j) quad.emplace_back(det->p[j][0], det->p[j][1]);
+        if (growth > 0) quad = GrowQuad(quad, growth);
+        for (int j = 0; j < 4; ++j) {
+          ids.push_back(4 * det->id + j);
+          uv.emplace_back(static_cast<float>(quad[j].x()), static_cast<float>(quad[j].y()));
+        }
       }
+      apriltag_detections_destroy(found);
     }
-    apriltag_detections_destroy(found);
   }
   apriltag_detector_destroy(detector);
   tag36h11_destroy(family);
 
   Detection d;
-  if (static_cast<int>(std::count(have.begin(), have.end(), true)) < p.min_tags) return d;
+  if (found_tags < p.min_tags) return d;
   const std::vector<bool> ok = RefineCorners(grey, uv, p);
   for (std::size_t i = 0; i < uv.size(); ++i) {
     if (!ok[i]) continue;
@@ -210,10 +268,48 @@ Detection DetectCheckerboard(const Target& target, const cv::Mat& grey, const De
 
 }  // namespace
 
+std::vector<Eigen::Vector2d> GrowQuad(const std::vector<Eigen::Vector2d>& quad, double r) {
+  const std::size_t n = quad.size();
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::Vector2d& q : quad) centre += q / static_cast<double>(n);
+  // Edge e runs from corner e to corner e + 1; its moved line is normal[e]·x = offset[e].
+  std::vector<Eigen::Vector2d> normal(n);
+  std::vector<double> offset(n);
+  for (std::size_t e = 0; e < n; ++e) {
+    const Eigen::Vector2d a = quad[e], d = (quad[(e + 1) % n] - a).normalized();
+    Eigen::Vector2d m(d.y(), -d.x());
+    if (m.dot(a - centre) < 0) m = -m;
+    normal[e] = m;
+    offset[e] = m.dot(a) + r * (std::abs(m.x()) + std::abs(m.y()));
+  }
+  std::vector<Eigen::Vector2d> grown(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t before = (i + n - 1) % n;
+    Eigen::Matrix2d lines;
+    lines << normal[before].transpose(), normal[i].transpose();
+    grown[i] = lines.inverse() * Eigen::Vector2d(offset[before], offset[i]);
+  }
+  return grown;
+}
+
+double Spread(const Target& target, const Detection& d) {
+  if (d.size() < 3) return 0;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const int id : d.ids) mean += target.Point(id).head<2>() / static_cast<double>(d.size());
+  Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+  for (const int id : d.ids) {
+    const Eigen::Vector2d q = target.Point(id).head<2>() - mean;
+    scatter += q * q.transpose() / static_cast<double>(d.size());
+  }
+  return std::sqrt(std::max(0.0, Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(scatter).eigenvalues()(0)));
+}
+
 Detection Detect(const Target& target, const cv::Mat& grey, const DetectionParams& params) {
   if (grey.type() != CV_8UC1) throw std::logic_error("calibrate::Detect: expected an 8-bit grey image");
-  return target.type == Target::Type::kAprilGrid ? DetectAprilGrid(target, grey, params)
-                                                 : DetectCheckerboard(target, grey, params);
+  Detection d = target.type == Target::Type::kAprilGrid ? DetectAprilGrid(target, grey, params)
+                                                        : DetectCheckerboard(target, grey, params);
+  if (Spread(target, d) < params.min_spread * target.FeatureSize()) return {};
+  return d;
 }
 
 }  // namespace murk::calibrate
