@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include <map>
 #include <numeric>
 #include <optional>
+#include <thread>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -47,26 +49,46 @@ struct CameraViews {
   }
 };
 
+// The images are read and searched on every core (each image by one
+// thread, so the detections are the same for any number of threads); the
+// first image that cannot be read, or whose size differs from the first
+// image's, is the error.
 CameraViews DetectAll(const std::string& dataset, const std::string& camera, const Target& target) {
   CameraViews v;
   v.camera = camera;
   v.folder = CameraFolder(dataset, camera);
   v.images = ListImages(dataset, camera);
+  const std::size_t n = v.images.size();
+  std::vector<cv::Size> sizes(n);
+  v.detections.resize(n);
+  std::atomic<std::size_t> next{0}, done{0};
   const bool tty = ::isatty(STDERR_FILENO);
-  for (std::size_t i = 0; i < v.images.size(); ++i) {
-    const cv::Mat grey = ReadGrey8(v.images[i].path);
-    if (grey.empty()) throw ConfigError(v.images[i].path + ": cannot read as an image");
-    if (i == 0) {
-      v.width = grey.cols;
-      v.height = grey.rows;
-    } else if (grey.cols != v.width || grey.rows != v.height) {
-      throw ConfigError(v.images[i].path + ": " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) +
-                        ", the camera's first image is " + std::to_string(v.width) + "x" + std::to_string(v.height));
+  const auto work = [&](bool reports) {
+    for (std::size_t i; (i = next++) < n;) {
+      const cv::Mat grey = ReadGrey8(v.images[i].path);
+      sizes[i] = grey.size();
+      if (!grey.empty()) v.detections[i] = Detect(target, grey);
+      ++done;
+      if (tty && reports)
+        std::fprintf(stderr, "\r%s: detecting the target, image %zu of %zu ", camera.c_str(), done.load(), n);
     }
-    v.detections.push_back(Detect(target, grey));
-    if (tty) std::fprintf(stderr, "\r%s: detecting the target, image %zu of %zu ", camera.c_str(), i + 1, v.images.size());
-  }
+  };
+  std::vector<std::thread> helpers;
+  for (unsigned t = 1; t < std::max(1u, std::thread::hardware_concurrency()); ++t) helpers.emplace_back(work, false);
+  work(true);
+  for (std::thread& h : helpers) h.join();
   if (tty) std::fputs("\r\033[K", stderr);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (sizes[i].empty()) throw ConfigError(v.images[i].path + ": cannot read as an image");
+    if (sizes[i] != sizes[0])
+      throw ConfigError(v.images[i].path + ": " + std::to_string(sizes[i].width) + "x" +
+                        std::to_string(sizes[i].height) + ", the camera's first image is " +
+                        std::to_string(sizes[0].width) + "x" + std::to_string(sizes[0].height));
+  }
+  if (n > 0) {
+    v.width = sizes[0].width;
+    v.height = sizes[0].height;
+  }
   return v;
 }
 
