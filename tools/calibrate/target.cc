@@ -147,7 +147,7 @@ double Sample(const cv::Mat& grey, double x, double y) {
 // crosses the midpoint of its range four times.  A point near an edge
 // (v ≈ m + a·cos(θ − φ)) or inside a blob fails: a corner libapriltag
 // fitted to a tag merged with a grid square lies inside the square, near
-// its edge (on EuRoC: |c₁| 59–64, |c₂| 2–14 there; 5–7 and 107–114 at the
+// its edge (on EuRoC: |c₁| 6–32, |c₂| 1–7 there; 3–4 and 53–57 at the
 // true corner beside it).
 bool IsSaddle(const cv::Mat& grey, const cv::Point2f& c, double radius, double min_contrast) {
   constexpr int kSamples = 32;
