@@ -274,11 +274,7 @@ Eigen::Isometry3d SolveTargetPose(const Target& target, const CameraParams& came
   // Solved twice, as SolveRig: all corners, then those within
   // outlier_factor × RMS (the RMS reported is theirs).
   std::array<double, 4> k = camera.k, dist = camera.d;
-  auto residual = [&](std::size_t i) {
-    double r[2] = {0.0, 0.0};
-    ReprojectionError{camera.model, target.Point(detection.ids[i]), detection.uv[i]}(k.data(), dist.data(), aa, p, r);
-    return std::hypot(r[0], r[1]);
-  };
+  std::vector<double> residual(detection.size());  // |r| of each corner at the pass's solution
   std::vector<bool> inlier(detection.size(), true);
   double rms = 0.0;
   for (int pass = 0; pass < 2; ++pass) {
@@ -297,12 +293,16 @@ Eigen::Isometry3d SolveTargetPose(const Target& target, const CameraParams& came
     ceres::Solve(options, &problem, &summary);
     double sum = 0.0;
     int n = 0;
-    for (std::size_t i = 0; i < detection.size(); ++i)
-      if (inlier[i]) sum += std::pow(residual(i), 2), ++n;
+    for (std::size_t i = 0; i < detection.size(); ++i) {
+      double r[2] = {0.0, 0.0};
+      ReprojectionError{camera.model, target.Point(detection.ids[i]), detection.uv[i]}(k.data(), dist.data(), aa, p, r);
+      residual[i] = std::hypot(r[0], r[1]);
+      if (inlier[i]) sum += residual[i] * residual[i], ++n;
+    }
     rms = std::sqrt(sum / std::max(n, 1));
     if (pass == 1) break;
     std::vector<bool> within(detection.size());
-    for (std::size_t i = 0; i < detection.size(); ++i) within[i] = residual(i) <= params.outlier_factor * rms;
+    for (std::size_t i = 0; i < detection.size(); ++i) within[i] = residual[i] <= params.outlier_factor * rms;
     if (std::count(within.begin(), within.end(), true) < 4) break;  // too few left: the first solve, all corners
     inlier = within;
   }

@@ -131,14 +131,6 @@ Target ReadTarget(const std::string& path) {
 
 namespace {
 
-// Bilinear grey value at (x, y), inside the image.
-double Sample(const cv::Mat& grey, double x, double y) {
-  const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-  const double a = x - x0, b = y - y0;
-  const auto at = [&](int r, int c) { return static_cast<double>(grey.at<uint8_t>(r, c)); };
-  return (1 - b) * ((1 - a) * at(y0, x0) + a * at(y0, x0 + 1)) + b * ((1 - a) * at(y0 + 1, x0) + a * at(y0 + 1, x0 + 1));
-}
-
 // True when `c` is a saddle of the image, as every corner of an aprilgrid
 // (a tag's corner touching a grid square) and of a checkerboard is.  On the
 // circle of radius ρ around it, v(θ) ≈ m + a·cos(2θ − φ): with the Fourier
@@ -155,7 +147,11 @@ bool IsSaddle(const cv::Mat& grey, const cv::Point2f& c, double radius, double m
   std::complex<double> c1, c2;
   for (int k = 0; k < kSamples; ++k) {
     const double theta = 2 * M_PI * k / kSamples;
-    v[k] = Sample(grey, c.x + radius * std::cos(theta), c.y + radius * std::sin(theta));
+    const cv::Point2f at(static_cast<float>(c.x + radius * std::cos(theta)),
+                         static_cast<float>(c.y + radius * std::sin(theta)));
+    cv::Mat value;  // the bilinear grey value there
+    cv::getRectSubPix(grey, cv::Size(1, 1), at, value, CV_32F);
+    v[k] = value.at<float>(0, 0);
     c1 += v[k] * std::polar(1.0 / kSamples, -theta);
     c2 += v[k] * std::polar(1.0 / kSamples, -2 * theta);
   }
