@@ -271,7 +271,7 @@ void Ekf::ProcessImage(const Image& image) {
       if (seen) pixels.push_back(pixel);
     }
     DetectStandstill(c, std::move(pixels), &report);
-    report.inserted[static_cast<std::size_t>(c)] = features_.Insert(c, img, pyramid, x_, P_);
+    report.inserted[static_cast<std::size_t>(c)] = features_.Insert(c, img, pyramid, held_.omega_B - x_.b_g, x_, P_);
   }
   cam.tracked_last = report.tracked[static_cast<std::size_t>(c)];
   for (int o = 0; o < kCameras; ++o) {

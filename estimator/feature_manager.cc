@@ -17,8 +17,8 @@ FeatureManager::FeatureManager(const EkfParams& params, const std::array<CameraM
       masks_{EntropyMaskTracker(mask.visible, mask.enabled), EntropyMaskTracker(mask.thermal, mask.enabled)},
       tracks_(static_cast<std::size_t>(params.max_landmarks)) {}
 
-int FeatureManager::Insert(int camera, const cv::Mat& image, const ImagePyramid& pyramid, FilterState& x,
-                           Eigen::MatrixXd& P) {
+int FeatureManager::Insert(int camera, const cv::Mat& image, const ImagePyramid& pyramid,
+                           const Eigen::Vector3d& omega_B, FilterState& x, Eigen::MatrixXd& P) {
   const CameraModel& model = models_[static_cast<std::size_t>(camera)];
   const EkfCameraParams& cam = CameraParamsOf(params_, camera);
   std::vector<CornerCandidate>& candidates = last_candidates_[static_cast<std::size_t>(camera)];
@@ -62,6 +62,7 @@ int FeatureManager::Insert(int camera, const cv::Mat& image, const ImagePyramid&
     rho0 = rhos[rhos.size() / 2];
   }
   const double sigma_bearing = params_.initial_bearing_sigma_px / model.intrinsics().fx;
+  const CameraMotion motion = CameraMotionOf(x, camera, omega_B);
   std::size_t next_free = 0;
   std::vector<cv::Point2f> taken;
   const double d2_min = cam.min_feature_distance_px * cam.min_feature_distance_px;
@@ -83,7 +84,13 @@ int FeatureManager::Insert(int camera, const cv::Mat& image, const ImagePyramid&
     l.rho = rho0;
     x.landmarks[static_cast<std::size_t>(slot)] = l;
     tracks_[static_cast<std::size_t>(slot)] = std::move(track);
-    InsertLandmarkCovariance(slot, sigma_bearing, params_.initial_inverse_depth_sigma, P);
+    // The bearing's sensitivity to the time offset, a = (∂u/∂δμ)⁻¹·u̇.
+    Eigen::Vector2d uv, d_mu_d_td = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d d_uv_d_mu;
+    if (ProjectLandmark(model, l, &uv, &d_uv_d_mu) && std::abs(d_uv_d_mu.determinant()) > 1e-9)
+      d_mu_d_td = d_uv_d_mu.inverse() * PixelVelocity(model, l, motion.omega_C, motion.v_C);
+    InsertLandmarkCovariance(slot, sigma_bearing, params_.initial_inverse_depth_sigma, TimeOffsetIndex(camera),
+                             d_mu_d_td, P);
     taken.push_back(c.uv);
     ++inserted;
     ++next_free;

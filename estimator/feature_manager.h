@@ -52,9 +52,11 @@ class FeatureManager {
   FeatureManager(const EkfParams& params, const std::array<CameraModel, kCameras>& models,
                  const EntropyMaskConfig& mask, const CornerParams& corners);
 
-  /// Inserts camera c's new landmarks from this frame into x and P (above);
-  /// returns how many.
-  int Insert(int camera, const cv::Mat& image, const ImagePyramid& pyramid, FilterState& x, Eigen::MatrixXd& P);
+  /// Inserts camera c's new landmarks from this frame into x and P (above),
+  /// each correlated with c's time offset through its pixel velocity at the
+  /// body rate `omega_B` (ω_m − b̂_g; InsertLandmarkCovariance); returns how many.
+  int Insert(int camera, const cv::Mat& image, const ImagePyramid& pyramid, const Eigen::Vector3d& omega_B,
+             FilterState& x, Eigen::MatrixXd& P);
   /// Books an update's outcome: a refused update counts a failure (removal
   /// after max_failures), a good one resets them and counts, a landmark that
   /// left the image or got an impossible ρ is removed.

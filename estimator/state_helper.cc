@@ -45,10 +45,15 @@ void SetStaticTiltAndBiasCovariance(const EkfParams& params, const ImuNoiseParam
   P.block<3, 3>(kBa, kTheta) = (P_theta_beta * R).transpose();
 }
 
-void InsertLandmarkCovariance(int slot, double bearing_sigma_rad, double inverse_depth_sigma, Eigen::MatrixXd& P) {
+void InsertLandmarkCovariance(int slot, double bearing_sigma_rad, double inverse_depth_sigma, int time_offset_index,
+                              const Eigen::Vector2d& d_mu_d_td, Eigen::MatrixXd& P) {
   RemoveLandmarkCovariance(slot, P);
   const int k = LandmarkIndex(slot);
-  P(k, k) = P(k + 1, k + 1) = bearing_sigma_rad * bearing_sigma_rad;
+  const Eigen::RowVectorXd td_row = P.row(time_offset_index);  // zero at the landmark's own columns
+  P.middleRows<2>(k) = d_mu_d_td * td_row;
+  P.middleCols<2>(k) = P.middleRows<2>(k).transpose();
+  P.block<2, 2>(k, k) = d_mu_d_td * d_mu_d_td.transpose() * P(time_offset_index, time_offset_index) +
+                        bearing_sigma_rad * bearing_sigma_rad * Eigen::Matrix2d::Identity();
   P(k + 2, k + 2) = inverse_depth_sigma * inverse_depth_sigma;
 }
 

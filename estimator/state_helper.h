@@ -32,9 +32,21 @@ void ResetCovariance(const EkfParams& params, Eigen::MatrixXd& P);
 void SetStaticTiltAndBiasCovariance(const EkfParams& params, const ImuNoiseParams& imu,
                                     const Eigen::Quaterniond& q_W_B, Eigen::MatrixXd& P);
 
-/// A new landmark in `slot`: its rows and columns cleared (uncorrelated with
-/// the rest), then diag(σ_μ², σ_μ², σ_ρ²) (σ_μ in rad).
-void InsertLandmarkCovariance(int slot, double bearing_sigma_rad, double inverse_depth_sigma, Eigen::MatrixXd& P);
+/// A new landmark in `slot`, its bearing read off an image of the camera
+/// whose time offset has error index `time_offset_index`.  The image is
+/// processed at t̂ = stamp − t̂_d, but the pixel u it was read at is the
+/// point's pixel at the true exposure t̂ − δt_d (photometric_update.h), so
+/// its pixel at t̂ is u + u̇·δt_d and the bearing's error is
+///   δμ = a·δt_d + n,   a = (∂u/∂δμ)⁻¹·u̇,   n ~ N(0, σ_μ²·I₂),
+/// and δρ ~ N(0, σ_ρ²) independent of the rest (σ_μ in rad).  Hence
+///   P_μx = a·P_{t_d x} (every x but the landmark),
+///   P_μμ = a·P_{t_d t_d}·aᵀ + σ_μ²·I₂,   P_ρρ = σ_ρ²,   P_ρx = 0.
+/// `d_mu_d_td` is a; zero (a camera at rest, or t_d not estimated) gives
+/// the landmark uncorrelated with the rest.  Without this correlation each
+/// new landmark's bearing absorbs the offset's error and its next update
+/// confirms t̂_d, however wrong: the filter grows confident in it.
+void InsertLandmarkCovariance(int slot, double bearing_sigma_rad, double inverse_depth_sigma, int time_offset_index,
+                              const Eigen::Vector2d& d_mu_d_td, Eigen::MatrixXd& P);
 
 /// A slot freed: its rows and columns zero (a free slot keeps zero covariance).
 void RemoveLandmarkCovariance(int slot, Eigen::MatrixXd& P);
