@@ -100,8 +100,18 @@ void Ekf::AddImu(const ImuSample& sample) {
   const std::int64_t latest = imu_buffer_.empty() ? last_sample_->t_ns : imu_buffer_.back().t_ns;
   if (sample.t_ns <= latest) return;
   imu_buffer_.push_back(sample);
-  AdvanceCore(sample.t_ns - ToNanoseconds(params_.max_image_delay_s));
+  AdvanceCore(sample.t_ns - ToNanoseconds(CoreLagS()));
   UpdateOutput();
+}
+
+double Ekf::CoreLagS() const {
+  double offset = 0.0;
+  for (int c = 0; c < kCameras; ++c) {
+    if (!cams_[static_cast<std::size_t>(c)].enabled) continue;
+    const int k = TimeOffsetIndex(c);
+    offset = std::max(offset, x_.cameras[static_cast<std::size_t>(c)].time_offset_s + 3.0 * std::sqrt(P_(k, k)));
+  }
+  return std::min(params_.max_core_lag_s, params_.max_image_delay_s + offset);
 }
 
 void Ekf::AdvanceCore(std::int64_t t_ns) {
@@ -160,7 +170,14 @@ void Ekf::AddImage(const Image& image) {
   if (!initialized_ || !cams_[static_cast<std::size_t>(c)].enabled) return;
   const std::int64_t t_exp = ExposureNs(image);
   if (t_exp < t_ns_) {
-    Log(image.t_ns, std::string(murk::NameOf(image.camera)) + ": image older than the filter, skipped");
+    ++skipped_late_;
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "%s: image older than the filter, skipped (exposure %.1f ms before the core, which lags the IMU "
+                  "by %.1f ms, at most max_core_lag_s %.0f ms)",
+                  murk::NameOf(image.camera), 1e3 * ToSeconds(t_ns_ - t_exp), 1e3 * CoreLagS(),
+                  1e3 * params_.max_core_lag_s);
+    Log(image.t_ns, text);
     return;
   }
   if (t_exp == t_ns_ && queue_.empty()) {

@@ -5,10 +5,14 @@
 // Inputs in time order on the IMU clock: IMU samples and camera images of
 // either camera, asynchronously; an image may arrive after IMU samples
 // later than its exposure.  The filter core (mean and covariance) lags:
-// it advances only to (latest IMU time − `max_image_delay_s`), through the
+// it advances only to (latest IMU time − CoreLagS()), through the
 // buffered IMU samples, and processes each queued image when it passes the
 // image's exposure time (stamp − the camera's time offset), in that order.
-// An image whose exposure the core has already passed is skipped.
+// The lag follows the estimated time offsets (CoreLagS), so an image that
+// arrives within `max_image_delay_s` of its stamp is used however late its
+// camera stamps; an image whose exposure the core has already passed (it
+// arrived later than that, or the lag is at `max_core_lag_s`) is skipped
+// and counted.
 // Estimate() is the core's mean propagated (mean only) through the buffered
 // samples to the latest one: odometry at IMU rate, with the core's
 // covariance.  Per image of camera c:
@@ -88,28 +92,37 @@ class Ekf {
       double start_yaw_rad);
 
   /// Buffers the sample (samples not later than the last are ignored) and
-  /// advances the core to (its time − max_image_delay_s), processing the
-  /// images it passes.
+  /// advances the core to (its time − CoreLagS()), processing the images
+  /// it passes.
   void AddImu(const ImuSample& sample);
   /// Queues an image, processed when the core reaches its exposure time;
   /// skipped (and logged) if the core is already past it.
   void AddImage(const Image& image);
   /// The IMU time from which the core may process an image of `camera`
   /// stamped `stamp_ns`: its estimated exposure (stamp − t̂_d) plus
-  /// max_image_delay_s.  An image added before the IMU sample of that time
-  /// is processed as if it had been added when it arrived, so a caller may
+  /// CoreLagS().  An image added before the IMU sample of that time is
+  /// processed as if it had been added when it arrived, so a caller may
   /// form it until then.
   std::int64_t ImageDueNs(CameraId camera, std::int64_t stamp_ns) const {
     return stamp_ns - ToNanoseconds(x_.cameras[static_cast<std::size_t>(IndexOf(camera))].time_offset_s) +
-           ToNanoseconds(params_.max_image_delay_s);
+           ToNanoseconds(CoreLagS());
   }
+  /// How far the core lags the latest IMU sample:
+  ///   L = min(max_core_lag_s, max_image_delay_s + max(0, max_c (t̂_d,c + 3·σ_td,c)))
+  /// over the enabled cameras c.  An image stamped s reaches the filter at
+  /// IMU time s + (its delivery delay ≤ max_image_delay_s) and is due at its
+  /// exposure s − t_d: with t_d within 3σ of t̂_d the core has not passed
+  /// it, whatever the offset (a camera stamping 45 ms late needs L ≥ 45 ms).
+  double CoreLagS() const;
+  /// Images skipped because the core had passed their exposure.
+  int skipped_late() const { return skipped_late_; }
   bool initialized() const { return initialized_; }
   /// The estimate at the latest IMU sample (valid once initialized): the
   /// core's mean propagated through the buffered samples, the core's
   /// covariance, ω_B = ω_m − b̂_g of the latest sample.
   Odometry Estimate() const;
-  /// The core's time (≤ the latest IMU sample's by up to max_image_delay_s
-  /// and one IMU interval); state() and covariance() are the core's.
+  /// The core's time (≤ the latest IMU sample's by up to CoreLagS() and
+  /// one IMU interval); state() and covariance() are the core's.
   std::int64_t core_t_ns() const { return t_ns_; }
   /// Reports and events since the last call.
   std::vector<FrameReport> TakeReports();
@@ -212,6 +225,7 @@ class Ekf {
   std::vector<FrameReport> reports_;
   std::vector<FilterEvent> events_;
   int resets_{0};
+  int skipped_late_{0};
   int reinitializations_{0};
   bool diverged_{false};
 };

@@ -43,7 +43,8 @@ struct EkfParams {
   int max_landmarks{25};
   int max_landmarks_per_camera{20};   // no camera holds the whole pool: one that returns gets slots
   PatchParams patch;
-  double max_image_delay_s{0.03};      // the core lags the IMU by this: images up to this late are used
+  double max_image_delay_s{0.03};      // an image may reach the filter this long after its stamp (Ekf::CoreLagS)
+  double max_core_lag_s{0.25};         // the core's lag behind the IMU never exceeds this (Ekf::CoreLagS)
   int max_iterations{10};
   double iteration_tolerance_px{0.01};
   double mahalanobis_gate{9.21};       // χ²(2) at 99 %
@@ -95,6 +96,7 @@ struct EkfParams {
     v("max_landmarks_per_camera", max_landmarks_per_camera, InRange(1, 200));
     v("patch", patch);
     v("max_image_delay_s", max_image_delay_s, InRange(0.0, 1.0));
+    v("max_core_lag_s", max_core_lag_s, InRange(0.0, 2.0));
     v("max_iterations", max_iterations, InRange(1, 100));
     v("iteration_tolerance_px", iteration_tolerance_px, Positive());
     v("mahalanobis_gate", mahalanobis_gate, Positive());

@@ -451,7 +451,8 @@ namespace {
 
 // Late images: delivered 20 ms after their exposure, behind IMU samples
 // later than it.  The lagged core (max_image_delay_s 30 ms) uses every one;
-// a core at the IMU's time (lag 0) has passed every one and skips it.
+// a core at the IMU's time (max_core_lag_s 0) has passed every one and
+// skips it.
 TEST(EkfLaggedCore, AnImageDelivered20MsAfterItsExposureIsUsedNotSkipped) {
   FlightOptions late = Options(false, 6.0, 0.02);
   const FlightResult r = Fly(1, late);
@@ -465,7 +466,7 @@ TEST(EkfLaggedCore, AnImageDelivered20MsAfterItsExposureIsUsedNotSkipped) {
   EXPECT_LT(r.final_error_m, 0.1);
   EXPECT_GT(r.tracked_min_after_start, 10);
 
-  late.configure = [](EkfParams& p, CameraRig&) { p.max_image_delay_s = 0.0; };
+  late.configure = [](EkfParams& p, CameraRig&) { p.max_core_lag_s = 0.0; };
   const FlightResult unlagged = Fly(1, late);
   EXPECT_GT(unlagged.skipped, 80) << "without the lag, late images are lost";
   EXPECT_TRUE(unlagged.reports.empty());
@@ -473,11 +474,13 @@ TEST(EkfLaggedCore, AnImageDelivered20MsAfterItsExposureIsUsedNotSkipped) {
 
 // Estimate() at the latest IMU time t is the core (state() at core_t_ns())
 // propagated, mean only, through the samples after it, each interval with
-// the mean of its two samples: the same steps bit for bit.
+// the mean of its two samples: the same steps bit for bit.  (The time
+// offset fixed at 0: the lag is then max_image_delay_s throughout.)
 TEST(EkfLaggedCore, EstimateIsTheCorePropagatedToTheLatestSample) {
   std::vector<ImuSample> samples;
   int checked = 0;
   FlightOptions o = Options(false, 4.0);
+  o.configure = [](EkfParams& p, CameraRig&) { p.visible.estimate_time_offset = false; };
   o.after_imu = [&](const Ekf& ekf, const ImuSample& s) {
     samples.push_back(s);
     if (!ekf.initialized() || samples.size() % 37 != 0) return;
@@ -521,7 +524,7 @@ TEST(EkfLaggedCore, WithImagesOnTimeTheLagOnlyDelaysTheUpdates) {
   const FlightResult lagged = Fly(3, o);
   o.configure = [](EkfParams& p, CameraRig&) {
     p.visible.estimate_time_offset = false;
-    p.max_image_delay_s = 0.0;
+    p.max_core_lag_s = 0.0;
   };
   const FlightResult unlagged = Fly(3, o);
   ASSERT_GE(unlagged.reports.size(), lagged.reports.size());
@@ -586,6 +589,48 @@ TEST(EkfTimeOffset, AFifteenMillisecondOffsetIsEstimatedFromABeliefOfZero) {
   // The offset's transient costs at most a few mm of RMS over the flight.
   EXPECT_LT(estimated.rms_error_m, 1.5 * known.rms_error_m + 0.005);
   EXPECT_LT(estimated.final_error_m, 0.05);
+}
+
+// A camera that stamps its images 45 ms late (delivered at the stamp), the
+// rig believing 0 with a prior σ of 30 ms (murk replay's for data murk did
+// not record).  The core's lag follows t̂_d + 3σ (Ekf::CoreLagS), so no
+// image is skipped although each arrives 45 ms after its exposure, beyond
+// max_image_delay_s; the offset is found within 3 ms.  With the lag capped
+// at max_image_delay_s (the fixed lag of before: max_core_lag_s 30 ms)
+// images are skipped once t̂_d passes it, and counted.
+TEST(EkfTimeOffset, AFortyFiveMillisecondLateCameraIsUsedWholeAndItsOffsetFound) {
+  FlightOptions o = Options(false, 10.0, 0.045);
+  o.stamp_offset_s = 0.045;
+  o.agility = 3.0;
+  double max_lag_s = 0.0, worst_z = 0.0;  // the largest |t̂_d − t_d| / σ_td
+  o.configure = [](EkfParams& p, CameraRig&) { p.time_offset_sigma_s = 0.03; };
+  o.after_imu = [&](Ekf& ekf, const ImuSample&) {
+    max_lag_s = std::max(max_lag_s, ekf.CoreLagS());
+    const double sigma = std::sqrt(ekf.covariance()(TimeOffsetIndex(0), TimeOffsetIndex(0)));
+    if (ekf.initialized()) worst_z = std::max(worst_z, std::abs(ekf.state().cameras[0].time_offset_s - 0.045) / sigma);
+  };
+  const FlightResult r = Fly(1, o);
+  const double t_d = r.final_state.cameras[0].time_offset_s;
+  const double sigma = std::sqrt(r.final_covariance(TimeOffsetIndex(0), TimeOffsetIndex(0)));
+  std::printf("45 ms late: %d frames, %d skipped, offset %.2f ± %.2f ms (error at most %.1f sigma), largest lag %.1f ms, "
+              "final error %.3f m\n",
+              r.frames, r.skipped, 1e3 * t_d, 1e3 * sigma, worst_z, 1e3 * max_lag_s, r.final_error_m);
+  EXPECT_EQ(r.skipped, 0);
+  EXPECT_NEAR(t_d, 0.045, 0.003);
+  EXPECT_GT(max_lag_s, 0.03 + 0.09 - 1e-9);  // the prior's 3σ at the start
+  EXPECT_FALSE(r.diverged);
+  EXPECT_LT(r.final_error_m, 0.05);
+
+  int counted = -1;
+  o.configure = [](EkfParams& p, CameraRig&) {
+    p.time_offset_sigma_s = 0.03;
+    p.max_core_lag_s = 0.03;
+  };
+  o.after_imu = [&](Ekf& ekf, const ImuSample&) { counted = ekf.skipped_late(); };
+  const FlightResult capped = Fly(1, o);
+  std::printf("lag capped at 30 ms: %d skipped\n", capped.skipped);
+  EXPECT_GT(capped.skipped, 0);
+  EXPECT_EQ(counted, capped.skipped);
 }
 
 // In-air re-initialisation: pose and velocity kept, landmarks gone, the
