@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <cstring>
 
-#include "estimator/initialization.h"
 #include "estimator/state_helper.h"
 #include "models/cpu_clock.h"
 
@@ -79,6 +78,12 @@ Ekf::Ekf(const EkfParams& params, const RigCalibration& rig, const ImuNoiseParam
 void Ekf::Log(std::int64_t t_ns, const std::string& text) { events_.push_back({t_ns, text}); }
 
 void Ekf::Initialize(std::int64_t t_ns) {
+  rest_noise_ = MeasureRestNoise(init_samples_);
+  std::string why;
+  imu_ = CheckImuNoise(imu_, rest_noise_, params_.imu_noise_max_rest_ratio, &why);
+  noise_.imu = imu_;
+  for (std::size_t a = 0, b; (b = why.find('\n', a)) != std::string::npos; a = b + 1)
+    Log(t_ns, "IMU noise: " + why.substr(a, b - a));
   Log(t_ns, InitializeStatic(init_samples_, start_p_W_, start_yaw_, params_, imu_, x_, P_));
   t_ns_ = t_ns;
   initialized_ = true;

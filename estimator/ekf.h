@@ -51,6 +51,7 @@
 #include "estimator/feature_candidates.h"
 #include "estimator/feature_manager.h"
 #include "estimator/health_monitor.h"
+#include "estimator/initialization.h"
 #include "estimator/patch.h"
 #include "estimator/photometric_update.h"
 #include "estimator/propagation.h"
@@ -134,6 +135,10 @@ class Ekf {
   /// The entropy mask of camera c's latest processed frame (FeatureManager::MaskImage).
   cv::Mat MaskImage(CameraId camera) const { return features_.MaskImage(IndexOf(camera)); }
   int resets() const { return resets_; }
+  /// The IMU noise the filter uses: the calibration's until the static
+  /// start, then as CheckImuNoise left it against the rest's (rest_noise()).
+  const ImuNoiseParams& imu_noise() const { return imu_; }
+  const RestNoise& rest_noise() const { return rest_noise_; }
   int reinitializations() const { return reinitializations_; }
 
   /// In-air re-initialisation (a safety monitor's call, logged at t): the
@@ -195,6 +200,7 @@ class Ekf {
 
   EkfParams params_;
   ImuNoiseParams imu_;
+  RestNoise rest_noise_;
   ProcessNoise noise_;
   std::array<CameraRuntime, kCameras> cams_;
   Eigen::Vector3d start_p_W_;

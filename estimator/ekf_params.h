@@ -56,6 +56,7 @@ struct EkfParams {
   double min_inverse_depth{0.0};       // remove landmarks outside [min, max]
   double max_inverse_depth{10.0};
   double init_duration_s{1.0};         // static initialisation on the ground
+  double imu_noise_max_rest_ratio{30.0};  // the rest's check of the IMU noise (CheckImuNoise); 0: off
   double initial_velocity_sigma{0.05};
   double initial_tilt_sigma{0.01};     // rad
   double initial_yaw_sigma{0.001};     // rad (the world frame is the take-off frame)
@@ -108,6 +109,7 @@ struct EkfParams {
     v("min_inverse_depth", min_inverse_depth, InRange(-1.0, 100.0));
     v("max_inverse_depth", max_inverse_depth, Positive());
     v("init_duration_s", init_duration_s, InRange(0.01, 60.0));
+    v("imu_noise_max_rest_ratio", imu_noise_max_rest_ratio, NonNegative());
     v("initial_velocity_sigma", initial_velocity_sigma, Positive());
     v("initial_tilt_sigma", initial_tilt_sigma, Positive());
     v("initial_yaw_sigma", initial_yaw_sigma, Positive());

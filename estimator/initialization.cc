@@ -7,6 +7,44 @@
 
 namespace murk::estimator {
 
+RestNoise MeasureRestNoise(const std::vector<ImuSample>& samples) {
+  RestNoise rest;
+  if (samples.size() < 20) return rest;  // no estimate of a spread from a handful
+  const double n = static_cast<double>(samples.size());
+  Eigen::Vector3d mw = Eigen::Vector3d::Zero(), mf = Eigen::Vector3d::Zero();
+  for (const auto& s : samples) {
+    mw += s.omega_B / n;
+    mf += s.f_B / n;
+  }
+  Eigen::Vector3d vw = Eigen::Vector3d::Zero(), vf = Eigen::Vector3d::Zero();
+  for (const auto& s : samples) {
+    vw += (s.omega_B - mw).cwiseAbs2() / (n - 1.0);
+    vf += (s.f_B - mf).cwiseAbs2() / (n - 1.0);
+  }
+  const double dt = ToSeconds(samples.back().t_ns - samples.front().t_ns) / (n - 1.0);
+  rest.gyro_rad_s_rthz = vw.cwiseSqrt().mean() * std::sqrt(dt);
+  rest.accel_m_s2_rthz = vf.cwiseSqrt().mean() * std::sqrt(dt);
+  return rest;
+}
+
+ImuNoiseParams CheckImuNoise(const ImuNoiseParams& given, const RestNoise& rest, double max_ratio, std::string* why) {
+  ImuNoiseParams used = given;
+  if (max_ratio <= 0.0) return used;
+  auto check = [&](const char* name, double& sigma, double sigma_rest, const char* unit) {
+    if (!(sigma_rest > 0.0)) return;
+    const double before = sigma;
+    if (sigma > max_ratio * sigma_rest) sigma = max_ratio * sigma_rest;
+    if (sigma == before || !why) return;
+    char text[240];
+    std::snprintf(text, sizeof text, "%s %.3g %s is %.3g x what the IMU shows at rest (%.3g): the filter uses %.3g\n",
+                  name, before, unit, before / sigma_rest, sigma_rest, sigma);
+    *why += text;
+  };
+  check("accelerometer noise density", used.accel_noise_density_m_s2_rthz, rest.accel_m_s2_rthz, "m/s2/sqrt(Hz)");
+  check("gyroscope noise density", used.gyro_noise_density_rad_s_rthz, rest.gyro_rad_s_rthz, "rad/s/sqrt(Hz)");
+  return used;
+}
+
 std::string InitializeStatic(const std::vector<ImuSample>& samples, const Eigen::Vector3d& start_p_W,
                              double start_yaw_rad, const EkfParams& params, const ImuNoiseParams& imu, FilterState& x,
                              Eigen::MatrixXd& P) {
