@@ -279,10 +279,13 @@ void Ekf::ProcessImage(const Image& image) {
     const ImagePyramid pyramid(img, params_.patch.last_level + 1, params_.patch.first_level);
     std::vector<LandmarkPixel> pixels;  // of the updated landmarks, for the standstill detector
     for (int i = 0; i < params_.max_landmarks; ++i) {
-      const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];
-      if (!l.active || l.camera != c) continue;
+      if (!x_.landmarks[static_cast<std::size_t>(i)].active || x_.landmarks[static_cast<std::size_t>(i)].camera != c)
+        continue;
       const UpdateOutcome outcome =
           UpdateLandmark(params_, cam.model, i, pyramid, features_.track(i).view, held_.omega_B - x_.b_g, x_, P_);
+      // The landmark after the update (which may give x_ new storage: no
+      // reference from before it is valid).
+      const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];
       LandmarkPixel pixel{l.id, Eigen::Vector2d::Zero()};
       const bool seen = outcome == UpdateOutcome::kUpdated && ProjectLandmark(cam.model, l, &pixel.uv);
       features_.Record(i, outcome, x_, P_);
