@@ -241,6 +241,7 @@ void Ekf::CheckHealth(std::int64_t t_ns, int inserted) {
   if (why.empty()) return;
   diverged_ = true;
   ++resets_;
+  reset_events_.push_back({t_ns, why});
   Log(t_ns, "divergence (" + why + "): reset, pose kept, landmarks dropped");
   features_.RemoveAll(x_, P_);
   if (!AllFinite(x_)) {
@@ -295,6 +296,7 @@ void Ekf::ProcessImage(const Image& image) {
         ++report.rejected;
       if (seen) pixels.push_back(pixel);
     }
+    report.landmarks = pixels;
     DetectStandstill(c, std::move(pixels), &report);
     report.inserted[static_cast<std::size_t>(c)] = features_.Insert(c, img, pyramid, held_.omega_B - x_.b_g, x_, P_);
   }
@@ -309,6 +311,8 @@ void Ekf::ProcessImage(const Image& image) {
   for (const auto& l : x_.landmarks)
     if (l.active) ++report.active[static_cast<std::size_t>(l.camera)];
   report.odometry = CoreOdometry();
+  report.time_offset_s = x_.cameras[static_cast<std::size_t>(c)].time_offset_s;
+  report.time_offset_sigma_s = std::sqrt(P_(TimeOffsetIndex(c), TimeOffsetIndex(c)));
   output_stale_ = true;
   report.d_optimality = DOptimality(report.odometry.pose_covariance);
   report.update_ms = ThreadCpuMs() - cpu0;

@@ -75,6 +75,15 @@ struct FrameReport {
   bool zero_velocity{false};  // the zero-velocity update was applied
   double d_optimality{0.0};   // det(Σ_pose)^(1/6), the paper's Eq. 4
   double update_ms{0.0};      // CPU time of this frame's processing
+  double time_offset_s{0.0};        // its camera's t̂_d after the update ...
+  double time_offset_sigma_s{0.0};  // ... and its σ
+  std::vector<LandmarkPixel> landmarks;  // the landmarks this frame updated, at their pixel after it
+};
+
+/// A divergence reset (HealthMonitor): when, and why.
+struct ResetEvent {
+  std::int64_t t_ns{0};
+  std::string cause;
 };
 
 /// A logged event (initialisation, a camera suspended or dropped, a reset).
@@ -135,6 +144,7 @@ class Ekf {
   /// The entropy mask of camera c's latest processed frame (FeatureManager::MaskImage).
   cv::Mat MaskImage(CameraId camera) const { return features_.MaskImage(IndexOf(camera)); }
   int resets() const { return resets_; }
+  const std::vector<ResetEvent>& reset_events() const { return reset_events_; }
   /// The IMU noise the filter uses: the calibration's until the static
   /// start, then as CheckImuNoise left it against the rest's (rest_noise()).
   const ImuNoiseParams& imu_noise() const { return imu_; }
@@ -231,6 +241,7 @@ class Ekf {
   std::vector<FrameReport> reports_;
   std::vector<FilterEvent> events_;
   int resets_{0};
+  std::vector<ResetEvent> reset_events_;
   int skipped_late_{0};
   int reinitializations_{0};
   bool diverged_{false};

@@ -17,7 +17,7 @@ void WriteEstimatorCsvHeader(std::FILE* f) {
       "#timestamp [ns],camera,suspended,tracked_visible,tracked_thermal,active_visible,active_thermal,"
       "inserted_visible,inserted_thermal,rejected,d_optimality,update_ms,p_x [m],p_y [m],p_z [m],"
       "q_w,q_x,q_y,q_z,v_x [m s^-1],v_y [m s^-1],v_z [m s^-1],sigma_p_x [m],sigma_p_y [m],sigma_p_z [m],"
-      "error_p [m],nees_p,pixel_motion [px],zero_velocity\n",
+      "error_p [m],nees_p,pixel_motion [px],zero_velocity,time_offset [ms],sigma_time_offset [ms]\n",
       f);
 }
 
@@ -26,12 +26,12 @@ void WriteEstimatorCsvRow(std::FILE* f, const estimator::FrameReport& r, double 
   const Eigen::Matrix3d Pp = o.pose_covariance.topLeftCorner<3, 3>();
   std::fprintf(f,
                "%lld,%s,%d,%d,%d,%d,%d,%d,%d,%d,%.6g,%.4f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,"
-               "%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%d\n",
+               "%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%d,%.4f,%.4f\n",
                static_cast<long long>(o.t_ns), NameOf(r.camera), r.suspended ? 1 : 0, r.tracked[0], r.tracked[1],
                r.active[0], r.active[1], r.inserted[0], r.inserted[1], r.rejected, r.d_optimality, r.update_ms,
                o.p_W_B.x(), o.p_W_B.y(), o.p_W_B.z(), o.q_W_B.w(), o.q_W_B.x(), o.q_W_B.y(), o.q_W_B.z(), o.v_W.x(),
                o.v_W.y(), o.v_W.z(), std::sqrt(Pp(0, 0)), std::sqrt(Pp(1, 1)), std::sqrt(Pp(2, 2)), error_m, nees,
-               r.pixel_motion_px, r.zero_velocity ? 1 : 0);
+               r.pixel_motion_px, r.zero_velocity ? 1 : 0, 1e3 * r.time_offset_s, 1e3 * r.time_offset_sigma_s);
 }
 
 std::vector<double> WriteTracksCsv(const std::filesystem::path& path, const std::vector<estimator::TrackRecord>& tracks) {

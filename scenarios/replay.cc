@@ -3,13 +3,18 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "controller/attitude_controller.h"
 #include "estimator/ekf.h"
 #include "models/config.h"
 #include "scenarios/estimator_files.h"
 #include "scenarios/trajectory_metrics.h"
+#include "sim/image_view.h"
 
 namespace murk {
 namespace fs = std::filesystem;
@@ -38,6 +43,75 @@ double TiltBetweenDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
   const Eigen::Vector3d ga = a.conjugate() * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d gb = b.conjugate() * Eigen::Vector3d::UnitZ();
   return std::atan2(ga.cross(gb).norm(), ga.dot(gb)) * 180.0 / M_PI;
+}
+
+// Sample frames for the report: every kFrameEvery_s of data, per camera,
+// the image (kept until the filter has processed it) with the landmarks its
+// update measured, each a square of the patch's extent on its coarsest
+// level, and the camera's entropy mask then: frames/<camera>_<t>.png and
+// mask_<camera>_<t>.png, t in seconds since the data's start.
+class FrameSampler {
+ public:
+  static constexpr double kFrameEvery_s = 2.0;
+
+  FrameSampler(fs::path folder, std::int64_t t0_ns, int patch_extent_px)
+      : folder_(std::move(folder)), t0_ns_(t0_ns), half_(patch_extent_px / 2) {}
+
+  /// Keeps the image if it is its camera's next sample.
+  void Offer(const Image& image) {
+    std::int64_t& next = next_ns_[image.camera];
+    if (image.t_ns < next) return;
+    if (kept_.empty()) fs::create_directories(folder_);
+    kept_[{image.camera, image.t_ns}] = image;
+    next = image.t_ns + ToNanoseconds(kFrameEvery_s);
+  }
+  /// Writes the kept image this report is of, if any, with `mask` (its camera's, now).
+  void Report(const estimator::FrameReport& r, const cv::Mat& mask) {
+    const auto it = kept_.find({r.camera, r.stamp_ns});
+    if (it == kept_.end()) return;
+    cv::Mat view;
+    cv::cvtColor(sim::ViewOf(it->second), view, cv::COLOR_GRAY2BGR);
+    for (const estimator::LandmarkPixel& l : r.landmarks) {
+      const cv::Point c(static_cast<int>(std::lround(l.uv.x())), static_cast<int>(std::lround(l.uv.y())));
+      cv::rectangle(view, c - cv::Point(half_, half_), c + cv::Point(half_, half_), cv::Scalar(0, 220, 0), 2);
+    }
+    char name[64];
+    std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(r.camera), ToSeconds(r.stamp_ns - t0_ns_));
+    cv::imwrite((folder_ / name).string(), view);
+    if (!mask.empty()) cv::imwrite((folder_ / ("mask_" + std::string(name))).string(), mask);
+    kept_.erase(it);
+  }
+
+ private:
+  fs::path folder_;
+  std::int64_t t0_ns_;
+  int half_;
+  std::map<CameraId, std::int64_t> next_ns_;
+  std::map<std::pair<CameraId, std::int64_t>, Image> kept_;
+};
+
+// The estimated path's extent (max − min per axis), length and start-to-end
+// distance: what a run without ground truth can say of its drift.
+nlohmann::ordered_json PathJson(const Trajectory& path) {
+  if (path.empty()) return nlohmann::ordered_json();
+  Eigen::Vector3d lo = path.front().p, hi = path.front().p;
+  double length = 0.0;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    lo = lo.cwiseMin(path[i].p);
+    hi = hi.cwiseMax(path[i].p);
+    if (i > 0) length += (path[i].p - path[i - 1].p).norm();
+  }
+  const Eigen::Vector3d extent = hi - lo;
+  return {{"extent_m", {extent.x(), extent.y(), extent.z()}},
+          {"length_m", length},
+          {"start_to_end_m", (path.back().p - path.front().p).norm()}};
+}
+
+nlohmann::ordered_json ImuNoiseJson(const ImuNoiseParams& n) {
+  return {{"accelerometer_noise_density", n.accel_noise_density_m_s2_rthz},
+          {"gyroscope_noise_density", n.gyro_noise_density_rad_s_rthz},
+          {"accelerometer_random_walk", n.accel_random_walk_m_s3_rthz},
+          {"gyroscope_random_walk", n.gyro_random_walk_rad_s2_rthz}};
 }
 
 }  // namespace
@@ -112,8 +186,19 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     double max_error = 0.0, gravity_error_deg = NAN, nees_sum = 0.0;
     int nees_count = 0;
     bool was_initialized = false;
+    const std::int64_t t0_ns = drivers::StampOf(*first);
+    const estimator::PatchParams& patch = e.ekf.patch;
+    FrameSampler sampler(partial / "frames", t0_ns, patch.size << patch.last_level);
+    int resets_seen = 0;
     for (std::optional<drivers::SensorMessage> msg = std::move(first); msg; msg = dataset.Next()) {
       if (const ImuSample* s = std::get_if<ImuSample>(&*msg)) {
+        // After a divergence reset, the in-motion re-initialisation a
+        // flight's safety monitor asks for (Ekf::ReinitializeInAir): the
+        // data go on moving.
+        if (ekf.resets() > resets_seen) {
+          resets_seen = ekf.resets();
+          ekf.ReinitializeInAir(s->t_ns);
+        }
         ekf.AddImu(*s);
         if (ekf.initialized()) {
           const Odometry o = ekf.Estimate();
@@ -128,6 +213,7 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
       } else {
         const Image& im = std::get<Image>(*msg);
         ++frames[static_cast<std::size_t>(IndexOf(im.camera))];
+        if (ekf.initialized()) sampler.Offer(im);
         ekf.AddImage(im);
       }
       for (const auto& ev : ekf.TakeEvents()) std::fprintf(log.get(), "%.6f %s\n", ToSeconds(ev.t_ns), ev.text.c_str());
@@ -143,12 +229,14 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
         }
         update_ms.push_back(r.update_ms);
         WriteEstimatorCsvRow(csv.get(), r, err, nees);
+        sampler.Report(r, ekf.MaskImage(r.camera));
       }
     }
     WriteTracksCsv(partial / "tracks.csv", ekf.TrackRecords());
 
     auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
     m["source"] = source;
+    m["start_stamp_ns"] = t0_ns;  // the data's first message: reset_events' t and the frames' names count from it
     m["status"] = ekf.initialized() ? "ok" : "not_initialized";
     m["cameras"] = {{"visible", dataset.camera_origin(CameraId::kVisible)},
                     {"thermal", dataset.camera_origin(CameraId::kThermal)}};
@@ -179,11 +267,29 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     for (double v : update_ms) ms += v;
     m["estimator_ms_per_frame_mean"] = update_ms.empty() ? nlohmann::ordered_json() : number(ms / update_ms.size());
     m["estimator_ms_p99"] = update_ms.empty() ? nlohmann::ordered_json() : number(Quantile(update_ms, 0.99));
-    m["time_offset_ms_visible"] = 1e3 * ekf.state().cameras[0].time_offset_s;
-    m["time_offset_ms_thermal"] = 1e3 * ekf.state().cameras[1].time_offset_s;
+    // The final online offset and its σ, of a camera that delivered frames.
+    for (int c = 0; c < kCameraCount; ++c) {
+      const int k = estimator::TimeOffsetIndex(c);
+      const bool seen = ekf.initialized() && frames[static_cast<std::size_t>(c)] > 0;
+      const std::string name = NameOf(kCameraIds[static_cast<std::size_t>(c)]);
+      m["time_offset_ms_" + name] =
+          seen ? number(1e3 * ekf.state().cameras[static_cast<std::size_t>(c)].time_offset_s) : nlohmann::ordered_json();
+      m["time_offset_sigma_ms_" + name] = seen ? number(1e3 * std::sqrt(ekf.covariance()(k, k))) : nlohmann::ordered_json();
+    }
+    m["frames_skipped_late"] = ekf.skipped_late();
     m["features_inserted"] = ekf.inserted_total(0) + ekf.inserted_total(1);
     m["diverged"] = ekf.diverged();
     m["resets"] = ekf.resets();
+    nlohmann::ordered_json resets = nlohmann::ordered_json::array();
+    for (const estimator::ResetEvent& r : ekf.reset_events())
+      resets.push_back({{"t", ToSeconds(r.t_ns - t0_ns)}, {"cause", r.cause}});
+    m["reset_events"] = resets;
+    m["reinitializations"] = ekf.reinitializations();
+    m["path"] = PathJson(estimate);
+    m["imu_noise_calibration"] = ImuNoiseJson(calib.imu);
+    m["imu_noise_at_rest"] = {{"accelerometer_noise_density", ekf.rest_noise().accel_m_s2_rthz},
+                              {"gyroscope_noise_density", ekf.rest_noise().gyro_rad_s_rthz}};
+    m["imu_noise_used"] = ImuNoiseJson(ekf.imu_noise());
     WriteText(partial / "metrics.json", m.dump(2) + "\n");
   }
   folder.Commit();
