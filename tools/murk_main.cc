@@ -372,11 +372,15 @@ int Replay(const std::vector<std::string>& args) {
   const std::string name = (path.has_filename() ? path : path.parent_path()).stem().string();
   if (out_dir.empty()) out_dir = DefaultOutDir("replay-" + (name.empty() ? std::string("dataset") : name));
   const nlohmann::ordered_json m = murk::RunReplay(*source, dataset_path, params, out_dir);
+  WriteReport(out_dir);
   std::printf("%s/metrics.json: %s\n", out_dir.c_str(), m["status"].get<std::string>().c_str());
-  for (const char* key : {"frames_visible", "frames_thermal", "final_position_error_m", "max_position_error_m",
-                          "ate_rmse_m", "gravity_error_deg", "gyro_bias_error_rad_s", "estimator_ms_per_frame_mean",
-                          "time_offset_ms_visible", "features_inserted", "diverged", "resets"})
+  for (const char* key : {"frames_visible", "frames_thermal", "frames_skipped_late", "final_position_error_m",
+                          "max_position_error_m", "ate_rmse_m", "gravity_error_deg", "gyro_bias_error_rad_s",
+                          "estimator_ms_per_frame_mean", "time_offset_ms_visible", "time_offset_ms_thermal",
+                          "features_inserted", "diverged", "resets", "path"})
     if (!m[key].is_null()) std::printf("  %-28s %s\n", key, m[key].dump().c_str());
+  for (const auto& r : m["reset_events"])
+    std::printf("  reset at %.2f s: %s\n", r["t"].get<double>(), r["cause"].get<std::string>().c_str());
   for (const std::string& c : source->unused_cameras())
     std::printf("  (%s not used: the filter has one visible and one thermal camera)\n", c.c_str());
   return m["status"] == "ok" ? 0 : 1;

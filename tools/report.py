@@ -14,6 +14,12 @@ figures, each drawn when its inputs exist:
     tracking.png   tracking error, tilt and thrust command over time
     estimator.png  per-axis error against ground truth with its ±3σ band,
                    ‖error‖, landmarks tracked per camera, D-optimality
+    replay.png     a replay (metrics.json `source`): the estimated path from
+                   above and from the side with its extent, the landmarks
+                   tracked and held per frame, each camera's time offset
+                   t̂_d with ±3σ, the CPU per frame; resets (metrics.json
+                   `reset_events`) are its events.  Times are seconds since
+                   the data's first message (`start_stamp_ns`).
                    (estimator.csv)
 
 Safety events are vertical lines on every time plot.  Last, a grid of sample
@@ -44,9 +50,11 @@ import numpy as np  # noqa: E402
 # Metric groups by key prefix, the first match wins; the rest go to "Other".
 GROUPS = (
     ("Flight", ("status", "landed", "collisions", "sim_duration", "wall_time", "real_time", "tracking_", "max_",
-                "final_", "min_clearance", "distance", "visible_frames", "thermal_frames", "thermal_frozen")),
+                "final_", "min_clearance", "distance", "visible_frames", "thermal_frames", "thermal_frozen",
+                "frames_")),
     ("Estimator", ("state_source", "drift", "ate_", "nees_", "features_", "dopt", "diverged", "resets",
-                   "time_offset_", "extrinsic_", "estimator_", "landmark_")),
+                   "reset_events", "reinitializations", "time_offset_", "extrinsic_", "estimator_", "landmark_",
+                   "path", "imu_noise_", "gravity_", "gyro_bias_")),
     ("Control", ("mpc_", "plan_", "path_length", "grid_path")),
     ("Performance", ("threads", "cpu_s_per_sim_s")),
 )
@@ -178,6 +186,46 @@ def estimator_plot(est, gt, events, out):
     finish(fig, axes.flat, out)
 
 
+def replay_plot(est, estimate, t0, events, out):
+    t = est["t"] - t0
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8))
+    p = np.stack([estimate["p_x"], estimate["p_y"], estimate["p_z"]])
+    extent = p.max(axis=1) - p.min(axis=1)
+    for ax, (i, j), title in zip(axes[0], ((0, 1), (0, 2)), ("from above", "from the side")):
+        ax.plot(p[i], p[j], color="tab:blue", lw=1)
+        ax.plot(p[i, 0], p[j, 0], "o", color="tab:green", label="start")
+        ax.plot(p[i, -1], p[j, -1], "s", color="tab:red", label="end")
+        for n, e in enumerate(events, 1):
+            k = min(np.searchsorted(estimate["t"] - t0, e["time_s"]), p.shape[1] - 1)
+            ax.plot(p[i, k], p[j, k], "x", color="tab:red")
+            ax.annotate(f" {n}", (p[i, k], p[j, k]), color="tab:red", fontsize=8)
+        ax.set(xlabel=f"{'xyz'[i]} [m]", ylabel=f"{'xyz'[j]} [m]", aspect="equal",
+               title=f"Estimated path {title}: extent {extent[i]:.2f} × {extent[j]:.2f} m")
+        ax.legend(loc="best", fontsize=8)
+    k = axes[1, 0]
+    for name, color in (("visible", "tab:blue"), ("thermal", "tab:orange")):
+        sel = est["camera"] == name
+        if sel.any():
+            k.plot(t[sel], est[f"tracked_{name}"][sel], ".", ms=3, color=color, label=f"{name}: updated")
+            k.plot(t[sel], est[f"active_{name}"][sel], "-", lw=0.8, color=color, alpha=0.5, label=f"{name}: held")
+    k.set(xlabel="time [s]", ylabel="landmarks", title="Landmarks per frame")
+    k.legend(loc="best", fontsize=8)
+    d = axes[1, 1]
+    for name, color in (("visible", "tab:blue"), ("thermal", "tab:orange")):
+        sel = est["camera"] == name
+        if sel.any() and "time_offset" in est:
+            td, sd = est["time_offset"][sel], est["sigma_time_offset"][sel]
+            d.fill_between(t[sel], td - 3 * sd, td + 3 * sd, color=color, alpha=0.2)
+            d.plot(t[sel], td, color=color, label=f"{name} t̂_d, ±3σ")
+    d.set(xlabel="time [s]", ylabel="[ms]", title="Time offset (stamp − exposure)")
+    d.set_ylim(*np.percentile(np.concatenate([est["time_offset"] - 3 * est["sigma_time_offset"],
+                                              est["time_offset"] + 3 * est["sigma_time_offset"]]), [2, 98]))
+    d.legend(loc="best", fontsize=8)
+    for a in axes[1]:
+        mark_events(a, events)
+    finish(fig, axes.flat, out)
+
+
 def unit(key):
     """The unit a key's suffix names: tracking_rmse_m → m, time_offset_error_ms_visible → ms."""
     words = [w for w in key.split("_") if w not in ("visible", "thermal", "p50", "p99", "mean", "median")]
@@ -213,10 +261,10 @@ def metrics_html(metrics):
     return "".join(f"<section><h3>{name}</h3>{table(g)}</section>" for name, g in groups.items() if g)
 
 
-def events_html(events):
+def events_html(events, title):
     rows = "".join(f"<tr><td>{i}</td><td>{e['time_s']:g} s</td><td>{html.escape(str(e['cause']))}</td>"
                    f"<td>{html.escape(str(e['action']))}</td></tr>" for i, e in enumerate(events, 1))
-    return f"<h2>Safety events</h2><table><tr><th>#</th><th>time</th><th>cause</th><th>action</th></tr>{rows}</table>"
+    return f"<h2>{title}</h2><table><tr><th>#</th><th>time</th><th>cause</th><th>action</th></tr>{rows}</table>"
 
 
 def tint(mask_path):
@@ -264,11 +312,13 @@ def write_html(run, metrics, events, images):
         m = re.search(r"^\s*state_source:\s*(\S+)", (run / "config.yaml").read_text(), re.M)
         state_source = m and m[1]
     status = str(metrics.get("status") or "?")
-    header = [f'status <b class="{"ok" if status == "ok" else "bad"}">{html.escape(status)}</b>',
-              f"controller flies on <b>{html.escape(str(state_source or 'unknown'))}</b>"]
+    header = [f'status <b class="{"ok" if status == "ok" else "bad"}">{html.escape(status)}</b>']
+    if "source" not in metrics:
+        header.append(f"controller flies on <b>{html.escape(str(state_source or 'unknown'))}</b>")
     links = ["config.yaml", "metrics.json", "estimator.log", "video.mp4"]
     header += [f'<a href="{f}">{f}</a>' for f in links if (run / f).is_file()]
-    title = html.escape(f"{metrics.get('scenario', run.name)}, seed {metrics.get('seed', '?')}")
+    title = html.escape(f"replay of {metrics['source']}" if "source" in metrics else
+                        f"{metrics.get('scenario', run.name)}, seed {metrics.get('seed', '?')}")
     imgs = "".join(f'<p><img src="{i}" alt="{i}"></p>' for i in images)
     page = f"""<!doctype html>
 <html><head><meta charset="utf-8"><title>murk run {title}</title>
@@ -280,7 +330,7 @@ h3{{margin-bottom:.3em}}.ok{{color:#080}}.bad{{color:#b00}}img{{max-width:100%}}
 .frame .mask{{position:absolute;top:0;left:0;height:100%}}</style></head>
 <body><h1>murk run: {title}</h1>
 <p>{" &middot; ".join(header)}</p>
-{events_html(events) if events else ""}
+{events_html(events, "Resets" if "source" in metrics else "Safety events") if events else ""}
 <h2>Metrics</h2><div class="groups">{metrics_html(metrics)}</div>
 {imgs}
 {frames_html(run)}
@@ -298,6 +348,10 @@ def main():
     except (OSError, ValueError) as e:
         sys.exit(f"report.py: {run / 'metrics.json'}: {getattr(e, 'strerror', None) or e}")
     events = metrics.get("safety_events") or []
+    replay = "source" in metrics
+    if replay:  # a replay's events are its resets, each followed by the in-motion re-initialisation
+        events = [{"time_s": round(e["t"], 3), "cause": e["cause"], "action": "re-initialised in motion"}
+                  for e in metrics.get("reset_events") or []]
     control, gt, est = (load_csv(run / f"{name}.csv") if (run / f"{name}.csv").is_file() else {}
                         for name in ("control", "groundtruth", "estimator"))
     estimate = {}  # estimate.tum: t [s] x y z qx qy qz qw
@@ -311,6 +365,9 @@ def main():
     if len(est.get("t", ())) > 1 and len(gt.get("t", ())) > 1:
         estimator_plot(est, gt, events, run / "estimator.png")
         images.append("estimator.png")
+    if replay and len(est.get("t", ())) > 1 and len(estimate.get("t", ())) > 1:
+        replay_plot(est, estimate, metrics.get("start_stamp_ns", 0) * 1e-9, events, run / "replay.png")
+        images.append("replay.png")
     write_html(run, metrics, events, images)
     print(run / "report.html")
 
