@@ -8,9 +8,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
+#include <string>
 
 #include "drivers/euroc_dataset.h"
 
@@ -47,6 +50,91 @@ TEST(EurocReplay, TheRealStaticClipInitialisesWithTheTruthsGravityAndHoldsStill)
   drivers::EurocDataset again(data.string());
   EXPECT_THROW(RunReplay(again, data.string(), LoadReplayParams("", {}), out.string()), ConfigError);
   fs::remove_all(out);
+}
+
+// A real handheld RealSense walk through a bedroom (MURK_DATA_DIR /
+// realsense_handheld_25s: 461 gray 1280×720 frames stamped 40–50 ms late,
+// an irregular merged IMU, vendor noise values the rest contradicts), with
+// the README's 0.5 s rest.  No ground truth: the filter must hold — no
+// reset, no divergence, every frame used, the offset found — and stay in
+// the room.  The bound: ROVIO, its stamps corrected by hand, keeps the
+// whole 79-s walk of which this is the first 25 s within 2.4 × 3.3 × 1.0 m;
+// 3.5 m on every axis leaves the room's long side a margin and fails a
+// filter that has lost the scale (believing the accelerometer's vendor
+// density, 0.18 m/s²/√Hz, gave 3.6 × 7.2 m and 3 resets).  The same walk
+// with the image stamps moved 45 ms earlier must give the same path within
+// 0.3 m and an offset 45 ms smaller: the estimate, not luck, carries it.
+TEST(RealsenseReplay, TheHandheldWalkHoldsWithoutResetsAndFindsItsTimeOffset) {
+  const fs::path data = fs::path(MURK_DATA_DIR) / "realsense_handheld_25s";
+  if (!fs::is_directory(data)) GTEST_SKIP() << data << " not found (set MURK_DATA_DIR)";
+  const fs::path tmp = fs::temp_directory_path() / "murk_realsense_test";
+  fs::remove_all(tmp);
+  const ReplayParams params = LoadReplayParams("", {"estimator.ekf.init_duration_s=0.5"});
+  drivers::EurocDataset dataset(data.string());
+  const nlohmann::ordered_json m = RunReplay(dataset, data.string(), params, (tmp / "as_given").string());
+  std::printf("%s\n", m.dump(1).c_str());
+  EXPECT_EQ(m["status"], "ok");
+  EXPECT_EQ(m["resets"], 0);
+  EXPECT_TRUE(m["reset_events"].empty());
+  EXPECT_FALSE(m["diverged"].get<bool>());
+  EXPECT_EQ(m["frames_visible"], 461);
+  EXPECT_EQ(m["frames_skipped_late"], 0);
+  const double t_d = m["time_offset_ms_visible"].get<double>();
+  EXPECT_GT(t_d, 30.0);
+  EXPECT_LT(t_d, 60.0);
+  for (int a = 0; a < 3; ++a) EXPECT_LT(m["path"]["extent_m"][a].get<double>(), 3.5) << "axis " << a;
+  EXPECT_LT(m["imu_noise_used"]["accelerometer_noise_density"].get<double>(),
+            m["imu_noise_calibration"]["accelerometer_noise_density"].get<double>());
+  EXPECT_TRUE(fs::is_directory(tmp / "as_given" / "frames"));
+
+  // The hand-corrected copy: cam0's stamps 45 ms earlier, the same images and IMU.
+  const fs::path fixed = tmp / "corrected" / "mav0";
+  fs::create_directories(fixed / "cam0");
+  fs::create_directory_symlink(fs::absolute(data / "mav0" / "imu0"), fixed / "imu0");
+  fs::create_directory_symlink(fs::absolute(data / "mav0" / "cam0" / "data"), fixed / "cam0" / "data");
+  fs::copy_file(data / "mav0" / "cam0" / "sensor.yaml", fixed / "cam0" / "sensor.yaml");
+  {
+    std::ifstream in(data / "mav0" / "cam0" / "data.csv");
+    std::ofstream out(fixed / "cam0" / "data.csv");
+    std::string line;
+    std::getline(in, line);
+    out << line << "\n";
+    while (std::getline(in, line) && !line.empty()) {
+      const std::size_t comma = line.find(',');
+      out << std::stoll(line.substr(0, comma)) - 45'000'000 << line.substr(comma) << "\n";
+    }
+  }
+  drivers::EurocDataset corrected((tmp / "corrected").string());
+  const nlohmann::ordered_json c = RunReplay(corrected, (tmp / "corrected").string(), params, (tmp / "fixed").string());
+  EXPECT_EQ(c["resets"], 0);
+  EXPECT_NEAR(t_d - c["time_offset_ms_visible"].get<double>(), 45.0, 3.0);
+  // Both estimates at the IMU's stamps (the same clock): the largest distance.
+  auto read = [](const fs::path& tum) {
+    std::map<std::string, Eigen::Vector3d> path;
+    std::ifstream in(tum);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.empty() || line[0] == '#') continue;
+      std::istringstream row(line);
+      std::string t;
+      Eigen::Vector3d p;
+      row >> t >> p.x() >> p.y() >> p.z();
+      path[t] = p;
+    }
+    return path;
+  };
+  const auto a = read(tmp / "as_given" / "estimate.tum"), b = read(tmp / "fixed" / "estimate.tum");
+  double worst = 0.0;
+  int common = 0;
+  for (const auto& [t, p] : a)
+    if (const auto it = b.find(t); it != b.end()) {
+      worst = std::max(worst, (p - it->second).norm());
+      ++common;
+    }
+  std::printf("as given against hand-corrected: %d common stamps, at most %.3f m apart\n", common, worst);
+  EXPECT_GT(common, 4000);
+  EXPECT_LT(worst, 0.3);
+  fs::remove_all(tmp);
 }
 
 TEST(EurocReplay, ABadSetNamesTheKey) {
