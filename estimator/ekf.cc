@@ -123,6 +123,8 @@ void Ekf::AdvanceCore(std::int64_t t_ns) {
   while (!imu_buffer_.empty() && imu_buffer_.front().t_ns <= t_ns) {
     const ImuSample sample = imu_buffer_.front();
     imu_buffer_.pop_front();
+    imu_history_.push_back(sample);
+    while (imu_history_.front().t_ns < sample.t_ns - ToNanoseconds(params_.max_core_lag_s)) imu_history_.pop_front();
     const ImuSample held = Held(*last_sample_, sample);
     held_ = held;
     const double dt = ToSeconds(sample.t_ns - last_sample_->t_ns);
@@ -138,6 +140,22 @@ void Ekf::AdvanceCore(std::int64_t t_ns) {
     // The output went through this interval as the core just did (or restarts).
     if (output_steps_ > 0) --output_steps_; else output_stale_ = true;
   }
+}
+
+RateHistory Ekf::RatesAroundCore() const {
+  RateHistory h;
+  const std::size_t n = imu_history_.size() + imu_buffer_.size();
+  if (n < 2) return h;
+  auto at = [&](std::size_t i) -> const ImuSample& {
+    return i < imu_history_.size() ? imu_history_[i] : imu_buffer_[i - imu_history_.size()];
+  };
+  h.bounds_s.reserve(n);
+  h.omega_B.reserve(n - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    h.bounds_s.push_back(ToSeconds(at(i).t_ns - t_ns_));
+    if (i > 0) h.omega_B.push_back(0.5 * (at(i - 1).omega_B + at(i).omega_B) - x_.b_g);
+  }
+  return h;
 }
 
 std::deque<Image>::iterator Ekf::NextImage() {
@@ -279,11 +297,12 @@ void Ekf::ProcessImage(const Image& image) {
     const cv::Mat img = MatOf(image);
     const ImagePyramid pyramid(img, params_.patch.last_level + 1, params_.patch.first_level);
     std::vector<LandmarkPixel> pixels;  // of the updated landmarks, for the standstill detector
+    const RateHistory rates = RatesAroundCore();
     for (int i = 0; i < params_.max_landmarks; ++i) {
       if (!x_.landmarks[static_cast<std::size_t>(i)].active || x_.landmarks[static_cast<std::size_t>(i)].camera != c)
         continue;
       const UpdateOutcome outcome =
-          UpdateLandmark(params_, cam.model, i, pyramid, features_.track(i).view, held_.omega_B - x_.b_g, x_, P_);
+          UpdateLandmark(params_, cam.model, i, pyramid, features_.track(i).view, held_.omega_B - x_.b_g, rates, x_, P_);
       // The landmark after the update (which may give x_ new storage: no
       // reference from before it is valid).
       const LandmarkState& l = x_.landmarks[static_cast<std::size_t>(i)];

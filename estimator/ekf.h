@@ -199,6 +199,9 @@ class Ekf {
   /// The core's mean and covariance as odometry at its time.
   Odometry CoreOdometry() const;
   void ProcessImage(const Image& image);
+  /// The bias-corrected rates of every interval of the history and the
+  /// buffer, relative to the core's time (RateHistory).
+  RateHistory RatesAroundCore() const;
   void DropCamera(int camera, std::int64_t t_ns, const std::string& why);
   /// Step 4 above: feeds the detector, applies the update while
   /// stationary, logs when it engages and disengages; clears the IMU
@@ -229,6 +232,7 @@ class Ekf {
   std::optional<ImuSample> last_sample_;  // the last sample the core went through
   ImuSample held_;                        // the core's last interval's mean sample (the rate at a frame)
   std::deque<ImuSample> imu_buffer_;      // the samples after it, in time order
+  std::deque<ImuSample> imu_history_;     // the samples the core went through, the last max_core_lag_s
   FilterState output_;                    // the robot part of the core, propagated ...
   std::size_t output_steps_{0};           // ... through this many of imu_buffer_
   bool output_stale_{true};               // the core changed: output_ restarts from it

@@ -54,24 +54,74 @@ Eigen::Vector2d PixelVelocity(const CameraModel& model, const LandmarkState& l, 
   return J * (-omega_C.cross(mu) - l.rho * v_C);
 }
 
+OffsetMotion::OffsetMotion(const Eigen::Vector3d& omega_C, const Eigen::Vector3d& v_C)
+    : bounds_s_{0.0, 0.0}, omega_C_{omega_C}, v_C_(v_C) {}
+
+OffsetMotion::OffsetMotion(const FilterState& x, int camera, const RateHistory& rates, const Eigen::Vector3d& omega_B) {
+  const CameraMotion at = CameraMotionOf(x, camera, omega_B);
+  v_C_ = at.v_C;
+  if (rates.omega_B.empty()) {
+    bounds_s_ = {0.0, 0.0};
+    omega_C_ = {at.omega_C};
+    return;
+  }
+  const Eigen::Matrix3d R_C_B = x.cameras[static_cast<std::size_t>(camera)].q_B_C.toRotationMatrix().transpose();
+  bounds_s_ = rates.bounds_s;
+  omega_C_.reserve(rates.omega_B.size());
+  for (const Eigen::Vector3d& w : rates.omega_B) omega_C_.push_back(R_C_B * w);
+}
+
+Eigen::Vector3d OffsetMotion::RateAt(double s) const {
+  // The interval (s_k, s_k+1] holding s; the first or last beyond them.
+  const auto it = std::lower_bound(bounds_s_.begin() + 1, bounds_s_.end() - 1, s);
+  return omega_C_[static_cast<std::size_t>(it - (bounds_s_.begin() + 1))];
+}
+
+LandmarkStep OffsetMotion::Carry(const LandmarkState& l, double s) const {
+  LandmarkStep total;
+  total.next = l;
+  total.d_landmark.setIdentity();
+  // Walk from 0 towards s, one interval (or the held end rates) at a time.
+  const int n = static_cast<int>(omega_C_.size());
+  double at = 0.0;
+  while (at != s) {
+    int k;  // the interval the walk is in
+    double to;
+    if (s > at) {
+      k = static_cast<int>(std::upper_bound(bounds_s_.begin() + 1, bounds_s_.end() - 1, at) - (bounds_s_.begin() + 1));
+      to = k + 1 < n ? std::min(s, bounds_s_[static_cast<std::size_t>(k + 1)]) : s;
+    } else {
+      k = static_cast<int>(std::lower_bound(bounds_s_.begin() + 1, bounds_s_.end() - 1, at) - (bounds_s_.begin() + 1));
+      to = k > 0 ? std::max(s, bounds_s_[static_cast<std::size_t>(k)]) : s;
+    }
+    const LandmarkStep step = PropagateLandmark(total.next, omega_C_[static_cast<std::size_t>(k)], v_C_, to - at);
+    total.next = step.next;
+    total.d_landmark = step.d_landmark * total.d_landmark;
+    at = to;
+  }
+  return total;
+}
+
 bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eigen::Vector3d& delta,
-                     const Eigen::Vector2d& pixel_velocity, const ImagePyramid& pyramid, const MultilevelPatch& patch,
+                     const OffsetMotion& motion, const ImagePyramid& pyramid, const MultilevelPatch& patch,
                      const Eigen::Matrix2d& warp, const PatchParams& params, double huber_k,
                      PhotometricMeasurement* m) {
   LandmarkState li = l;
   li.q_mu = ExpQ(l.Tangent() * delta.head<2>()) * l.q_mu;
+  // The iterate at its exposure, t̂ − δt_d.
+  const LandmarkStep exposed = motion.Carry(li, -delta(2));
   Eigen::Matrix2d d_uv_d_mu;
-  if (!ProjectLandmark(model, li, &m->uv, &d_uv_d_mu)) return false;
-  m->uv -= pixel_velocity * delta(2);
-  m->d_uv << d_uv_d_mu, -pixel_velocity;
+  if (!ProjectLandmark(model, exposed.next, &m->uv, &d_uv_d_mu)) return false;
+  const Eigen::Vector2d u_dot = PixelVelocity(model, exposed.next, motion.RateAt(-delta(2)), motion.v_C());
+  m->d_uv << d_uv_d_mu * exposed.d_landmark.topLeftCorner<2, 2>(), -u_dot;
   m->lin = LinearizePatch(pyramid, patch, m->uv, warp, params, huber_k);
   if (m->lin.valid) m->H = m->lin.A * m->d_uv;
   return true;
 }
 
 UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, int slot, const ImagePyramid& pyramid,
-                             const PatchView& view, const Eigen::Vector3d& omega_B, FilterState& x,
-                             Eigen::MatrixXd& P) {
+                             const PatchView& view, const Eigen::Vector3d& omega_B, const RateHistory& rates,
+                             FilterState& x, Eigen::MatrixXd& P) {
   const LandmarkState& l = x.landmarks[static_cast<std::size_t>(slot)];
   const EkfCameraParams& cam = CameraParamsOf(params, l.camera);
   const int k = LandmarkIndex(slot);
@@ -94,8 +144,7 @@ UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, 
   P_dd.topRightCorner<2, 1>() = P.block<2, 1>(k, td);
   P_dd.bottomLeftCorner<1, 2>() = P.block<1, 2>(td, k);
   P_dd(2, 2) = P(td, td);
-  const CameraMotion motion = CameraMotionOf(x, l.camera, omega_B);
-  const Eigen::Vector2d u_dot = PixelVelocity(model, l, motion.omega_C, motion.v_C);
+  const OffsetMotion motion(x, l.camera, rates, omega_B);
   const double nominal_var = cam.intensity_sigma * cam.intensity_sigma;
   Eigen::Vector3d delta = Eigen::Vector3d::Zero();
   Eigen::Vector2d r = Eigen::Vector2d::Zero();
@@ -104,7 +153,7 @@ UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, 
   PhotometricMeasurement m;
   for (int it = 0; it < params.max_iterations; ++it) {
     // The iterate μ_i = μ̂ ⊞ δμ_i (δμ in μ̂'s tangent N), t_d = t̂_d + δt_d,i.
-    if (!MeasureLandmark(model, l, delta, u_dot, pyramid, view.patch, warp, params.patch, cam.huber_k, &m))
+    if (!MeasureLandmark(model, l, delta, motion, pyramid, view.patch, warp, params.patch, cam.huber_k, &m))
       return UpdateOutcome::kLeftImage;
     if (!m.lin.valid) break;
     H = m.H;

@@ -3,17 +3,25 @@
 //
 // Measurement model.  The image is processed at t̂ = stamp − t̂_d, t̂_d the
 // camera's estimated time offset; the true exposure is earlier by δt_d.
-// The landmark's pixel at t̂ is π(μ), μ = R(q_μ)·e_z its bearing; as the
-// point moves, ṗ_C = −ω_C × p_C − v_C (propagation.h: ω_C, v_C the
-// camera's rate and velocity in C), and π is homogeneous of degree 0, so
-//   u̇ = ∂π/∂p(μ)·(−ω_C × μ − ρ·v_C)
+// The landmark's bearing at t̂ is μ = R(q_μ)·e_z; as the point moves,
+// ṗ_C = −ω_C × p_C − v_C (propagation.h: ω_C, v_C the camera's rate and
+// velocity in C).  At the exposure the landmark is l' = the landmark
+// carried from t̂ back to t̂ − δt_d through the camera's measured rates
+// (OffsetMotion: the IMU's intervals, each held, as the propagation does),
 // and the predicted pixel is
-//   u = u(t̂ − δt_d) ≈ π(μ) − u̇·δt_d.
-// On the landmark's bearing error δμ (ekf_state.h) and on δt_d
-//   ∂u/∂δμ = ∂π/∂p(μ)·(−[μ]×·N),   N = R(q_μ)·[e_x e_y],   ∂u/∂δt_d = −u̇
-// (u̇'s own dependence on the state times δt_d is second order).  The
-// patch's reduced equation at u (patch.h) is A·Δu ≈ −b, so the 2-D
-// measurement b has the Jacobian
+//   u = π(μ'),   μ' the bearing of l' = Carry(l, −δt_d).
+// π is homogeneous of degree 0, so the pixel velocity at the exposure is
+//   u̇' = ∂π/∂p(μ')·(−ω_C(t̂ − δt_d) × μ' − ρ'·v_C),
+// and on the landmark's bearing error δμ (ekf_state.h) and on δt_d
+//   ∂u/∂δμ = ∂π/∂p(μ')·(−[μ']×·N')·∂δμ'/∂δμ,   N' = R(q_μ')·[e_x e_y],   ∂u/∂δt_d = −u̇'
+// (∂δμ'/∂δμ the carry's Jacobian, LandmarkStep; u̇''s own dependence on the
+// state times δt_d is second order).  With one rate over the offset this
+// is u ≈ π(μ) − u̇·δt_d to first order, but the rate of a camera that
+// starts to move changes within tens of ms: the first-order model, with u̇
+// at t̂, misstated the motion over a 45-ms offset by several pixels at the
+// start of a walk and drove t̂_d off with false confidence.  The patch's
+// reduced equation at u (patch.h) is A·Δu ≈ −b, so the 2-D measurement b
+// has the Jacobian
 //   H = A·[∂u/∂δμ, ∂u/∂δt_d]
 // on (δμ, δt_d) and zero elsewhere.
 //
@@ -25,10 +33,12 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <vector>
 
 #include "estimator/ekf_params.h"
 #include "estimator/ekf_state.h"
 #include "estimator/patch.h"
+#include "estimator/propagation.h"
 #include "models/camera_model.h"
 
 namespace murk::estimator {
@@ -64,9 +74,41 @@ struct PatchView {
 Eigen::Vector2d PixelVelocity(const CameraModel& model, const LandmarkState& l, const Eigen::Vector3d& omega_C,
                               const Eigen::Vector3d& v_C);
 
+/// The body rate around an image's processing time t̂: ω_B,k = ω_m − b̂_g
+/// (the mean of the interval's two samples) on (s_k, s_k+1], s in seconds
+/// from t̂, increasing.  Before the first and after the last interval the
+/// nearest one's rate holds; an empty history is a constant `omega_B`.
+struct RateHistory {
+  std::vector<double> bounds_s;           // n + 1 interval bounds
+  std::vector<Eigen::Vector3d> omega_B;   // n rates
+};
+
+/// A camera's motion over its time offset's error: the rates of a
+/// RateHistory in C, ω_C,k = R_C_B·ω_B,k, and its velocity v_C at t̂.
+class OffsetMotion {
+ public:
+  /// One rate throughout (ω_C, v_C).
+  OffsetMotion(const Eigen::Vector3d& omega_C, const Eigen::Vector3d& v_C);
+  /// Camera c's, from the state's extrinsics and velocity (CameraMotionOf);
+  /// `omega_B` is the rate at t̂, used where `rates` is empty.
+  OffsetMotion(const FilterState& x, int camera, const RateHistory& rates, const Eigen::Vector3d& omega_B);
+  /// ω_C at t̂ + s.
+  Eigen::Vector3d RateAt(double s) const;
+  const Eigen::Vector3d& v_C() const { return v_C_; }
+  /// The landmark carried from t̂ to t̂ + s through the rates (s < 0: back in
+  /// time), interval by interval with PropagateLandmark, and ∂(δμ', δρ') on
+  /// (δμ, δρ); s = 0 gives l and the identity.
+  LandmarkStep Carry(const LandmarkState& l, double s) const;
+
+ private:
+  std::vector<double> bounds_s_;
+  std::vector<Eigen::Vector3d> omega_C_;
+  Eigen::Vector3d v_C_;
+};
+
 /// The measurement of landmark `l` at the iterate δ = (δμ, δt_d)
-/// (q_μ ← Exp(N·δμ)·q̂_μ): its pixel u = π(μ_i) − u̇·δt_d, ∂u/∂δ =
-/// [∂π/∂δμ (at the iterate), −u̇], the patch's reduced equation at u and
+/// (q_μ ← Exp(N·δμ)·q̂_μ): its pixel u = π(μ') at the exposure, ∂u/∂δ =
+/// [∂u/∂δμ, −u̇'] (above), the patch's reduced equation at u and
 /// H = A·∂u/∂δ.
 struct PhotometricMeasurement {
   Eigen::Vector2d uv{Eigen::Vector2d::Zero()};
@@ -76,7 +118,7 @@ struct PhotometricMeasurement {
 };
 /// False when the iterate does not project into the image (H is then not set).
 bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eigen::Vector3d& delta,
-                     const Eigen::Vector2d& pixel_velocity, const ImagePyramid& pyramid, const MultilevelPatch& patch,
+                     const OffsetMotion& motion, const ImagePyramid& pyramid, const MultilevelPatch& patch,
                      const Eigen::Matrix2d& warp, const PatchParams& params, double huber_k,
                      PhotometricMeasurement* m);
 
@@ -88,9 +130,9 @@ enum class UpdateOutcome {
 
 /// One landmark's iterated update from `pyramid` of its camera
 /// (x.landmarks[slot].camera); `omega_B` is the body rate ω_m − b̂_g at the
-/// image's time.
+/// image's time and `rates` the rates around it (RateHistory).
 UpdateOutcome UpdateLandmark(const EkfParams& params, const CameraModel& model, int slot, const ImagePyramid& pyramid,
-                             const PatchView& view, const Eigen::Vector3d& omega_B, FilterState& x,
-                             Eigen::MatrixXd& P);
+                             const PatchView& view, const Eigen::Vector3d& omega_B, const RateHistory& rates,
+                             FilterState& x, Eigen::MatrixXd& P);
 
 }  // namespace murk::estimator

@@ -56,7 +56,8 @@ TEST(PhotometricMeasurement, PixelJacobianOnTheBearingErrorMatchesFiniteDifferen
   MultilevelPatch patch;
   ASSERT_TRUE(ExtractPatch(pyramid, {300.0, 232.0}, params, &patch));
   PhotometricMeasurement m;
-  ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero(), pyramid, patch,
+  const OffsetMotion still(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+  ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d::Zero(), still, pyramid, patch,
                               Eigen::Matrix2d::Identity(), params, 1e9, &m));
   ExpectJacobianMatchesFiniteDifference(
       "du/d(delta mu)",
@@ -69,7 +70,7 @@ TEST(PhotometricMeasurement, PixelJacobianOnTheBearingErrorMatchesFiniteDifferen
   // The iterate's own pixel: μ̂ ⊞ δμ through MeasureLandmark is the same map.
   PhotometricMeasurement at;
   const Eigen::Vector3d d(2e-3, -1e-3, 0.0);
-  ASSERT_TRUE(MeasureLandmark(kModel, l, d, Eigen::Vector2d::Zero(), pyramid, patch, Eigen::Matrix2d::Identity(),
+  ASSERT_TRUE(MeasureLandmark(kModel, l, d, still, pyramid, patch, Eigen::Matrix2d::Identity(),
                               params, 1e9, &at));
   Eigen::Vector2d u;
   ASSERT_TRUE(ProjectLandmark(kModel, Perturbed(l, d), &u));
@@ -95,17 +96,104 @@ TEST(PhotometricMeasurement, TimeOffsetColumnIsMinusThePixelVelocityOfThePropaga
           return Eigen::VectorXd(u - u0);
         },
         Eigen::MatrixXd(-u_dot), 1e-6, 1e-6);
-    // MeasureLandmark's pixel and column are π(μ) − u̇·δt_d and −u̇.
+    // MeasureLandmark's pixel at δt_d is the landmark propagated by −δt_d,
+    // and its column is −u̇ there: at δt_d = 0, −u̇ itself.
     const cv::Mat image = SmoothImage();
     const ImagePyramid pyramid(image, 3, 1);
     MultilevelPatch patch;
     ASSERT_TRUE(ExtractPatch(pyramid, u0, PatchParams{}, &patch));
+    const OffsetMotion motion(omega_C, v_C);
     PhotometricMeasurement m;
-    ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d(0.0, 0.0, 0.01), u_dot, pyramid, patch,
+    ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d::Zero(), motion, pyramid, patch,
                                 Eigen::Matrix2d::Identity(), PatchParams{}, 1e9, &m));
-    EXPECT_LT((m.uv - (u0 - 0.01 * u_dot)).norm(), 1e-9);
-    EXPECT_LT((m.d_uv.col(2) + u_dot).norm(), 1e-12);
+    EXPECT_LT((m.uv - u0).norm(), 1e-9);
+    EXPECT_LT((m.d_uv.col(2) + u_dot).norm(), 1e-9);
+    ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d(0.0, 0.0, 0.01), motion, pyramid, patch,
+                                Eigen::Matrix2d::Identity(), PatchParams{}, 1e9, &m));
+    const LandmarkState exposed = PropagateLandmark(l, omega_C, v_C, -0.01).next;
+    Eigen::Vector2d u_exposed;
+    ASSERT_TRUE(ProjectLandmark(kModel, exposed, &u_exposed));
+    EXPECT_LT((m.uv - u_exposed).norm(), 1e-9);
+    EXPECT_LT((m.d_uv.col(2) + PixelVelocity(kModel, exposed, omega_C, v_C)).norm(), 1e-9);
   }
+}
+
+// A camera that starts to turn: rates held on the IMU's 5-ms intervals
+// around t̂ (RateHistory).  Carrying a landmark back over an offset walks
+// those intervals (the composition of PropagateLandmark over each piece,
+// the end rates held beyond them), its Jacobian on (δμ, δρ) is the
+// carry's derivative, and the measurement's offset column is the
+// derivative of the exposed pixel: −u̇ at the exposure, with the rate
+// there — not the rate at t̂, 0.6 rad/s against 0.05 (the turn began at
+// −10 ms).
+TEST(OffsetMotion, CarriesALandmarkThroughTheRatesAroundTheImage) {
+  RateHistory h;
+  for (int k = -8; k <= 4; ++k) h.bounds_s.push_back(0.005 * k);
+  for (int k = 0; k < 12; ++k) h.omega_B.push_back(Eigen::Vector3d(0.02, -0.3 * std::max(0, k - 5), 0.01 * k));
+  FilterState x;  // camera 0 mounted with the identity, the vehicle at rest: ω_C = ω_B, v_C = 0 ...
+  x.v_W = Eigen::Vector3d(0.3, 0.0, 0.1);  // ... but for this velocity
+  const OffsetMotion motion(x, 0, h, Eigen::Vector3d::Zero());
+  EXPECT_LT((motion.RateAt(-0.0375) - h.omega_B[0]).norm(), 1e-15);   // (−40, −35] ms
+  EXPECT_LT((motion.RateAt(-0.004) - h.omega_B[7]).norm(), 1e-15);    // (−5, 0] ms
+  EXPECT_LT((motion.RateAt(0.0) - h.omega_B[7]).norm(), 1e-15);
+  EXPECT_LT((motion.RateAt(-0.1) - h.omega_B[0]).norm(), 1e-15);      // held before the first
+  EXPECT_LT((motion.RateAt(0.1) - h.omega_B[11]).norm(), 1e-15);      // and after the last
+
+  const LandmarkState l = LandmarkAt({300.0, 232.0});
+  const double s = -0.0123;  // back across the intervals (−5, 0], (−10, −5] and into (−15, −10]
+  LandmarkState by_hand = PropagateLandmark(l, h.omega_B[7], motion.v_C(), -0.005).next;
+  by_hand = PropagateLandmark(by_hand, h.omega_B[6], motion.v_C(), -0.005).next;
+  by_hand = PropagateLandmark(by_hand, h.omega_B[5], motion.v_C(), -0.0023).next;
+  const LandmarkStep carried = motion.Carry(l, s);
+  EXPECT_LT((carried.next.bearing() - by_hand.bearing()).norm(), 1e-12);
+  EXPECT_NEAR(carried.next.rho, by_hand.rho, 1e-12);
+  EXPECT_EQ((motion.Carry(l, 0.0).next.bearing() - l.bearing()).norm(), 0.0);
+  // Forward, beyond the last bound, the last rate holds.
+  LandmarkState fwd = l;
+  for (int k = 8; k < 11; ++k) fwd = PropagateLandmark(fwd, h.omega_B[k], motion.v_C(), 0.005).next;
+  fwd = PropagateLandmark(fwd, h.omega_B[11], motion.v_C(), 0.015).next;  // (15, 20] and beyond: one step
+  EXPECT_LT((motion.Carry(l, 0.03).next.bearing() - fwd.bearing()).norm(), 1e-12);
+
+  ExpectJacobianMatchesFiniteDifference(
+      "carry on (delta mu, delta rho)",
+      [&](const Eigen::VectorXd& d) {
+        LandmarkState p = Perturbed(l, d);
+        p.rho += d(2);
+        const LandmarkState c = motion.Carry(p, s).next;
+        Eigen::VectorXd out(3);
+        out.head<2>() = carried.next.Tangent().transpose() * LogQ(c.q_mu * carried.next.q_mu.conjugate());
+        out(2) = c.rho - carried.next.rho;
+        return out;
+      },
+      Eigen::MatrixXd(carried.d_landmark), 1e-7, 1e-5);
+
+  const cv::Mat image = SmoothImage();
+  const ImagePyramid pyramid(image, 3, 1);
+  MultilevelPatch patch;
+  ASSERT_TRUE(ExtractPatch(pyramid, {300.0, 232.0}, PatchParams{}, &patch));
+  PhotometricMeasurement m;
+  ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d(0.0, 0.0, -s), motion, pyramid, patch,
+                              Eigen::Matrix2d::Identity(), PatchParams{}, 1e9, &m));
+  ExpectJacobianMatchesFiniteDifference(
+      "exposed pixel on delta t_d",
+      [&](const Eigen::VectorXd& d) {
+        PhotometricMeasurement p;
+        EXPECT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d(0.0, 0.0, -s + d(0)), motion, pyramid, patch,
+                                    Eigen::Matrix2d::Identity(), PatchParams{}, 1e9, &p));
+        return Eigen::VectorXd(p.uv - m.uv);
+      },
+      Eigen::MatrixXd(m.d_uv.col(2)), 1e-6, 1e-4);
+  ExpectJacobianMatchesFiniteDifference(
+      "exposed pixel on delta mu",
+      [&](const Eigen::VectorXd& d) {
+        PhotometricMeasurement p;
+        EXPECT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d(d(0), d(1), -s), motion, pyramid, patch,
+                                    Eigen::Matrix2d::Identity(), PatchParams{}, 1e9, &p));
+        return Eigen::VectorXd(p.uv - m.uv);
+      },
+      Eigen::MatrixXd(m.d_uv.leftCols<2>()), 1e-7, 1e-4);
+  const Eigen::Vector2d u_dot_now = PixelVelocity(kModel, l, motion.RateAt(0.0), motion.v_C());
+  EXPECT_GT(u_dot_now.norm(), 3.0 * m.d_uv.col(2).norm());
 }
 
 // b(δ) = Q₁ᵀ·I(u(δ) + d_j), δ = (δμ, δt_d): with unit Huber weights and the view
@@ -123,8 +211,8 @@ TEST(PhotometricMeasurement, ReducedPatchJacobianIsAOfTheBearingPixelJacobian) {
     const LandmarkState l = LandmarkAt(u0);
     MultilevelPatch patch;
     ASSERT_TRUE(ExtractPatch(pyramid, u0, params, &patch));
-    // A pixel velocity of ≈ 60 px/s: δt_d moves the pixel as δμ does.
-    const Eigen::Vector2d u_dot(45.0, -38.0);
+    // A rate of ≈ 0.08 rad/s, ≈ 60 px/s: δt_d moves the pixel as δμ does.
+    const OffsetMotion u_dot(Eigen::Vector3d(0.05, 0.06, 0.02), Eigen::Vector3d(0.1, 0.0, 0.05));
     PhotometricMeasurement m;
     ASSERT_TRUE(MeasureLandmark(kModel, l, Eigen::Vector3d::Zero(), u_dot, pyramid, patch,
                                 Eigen::Matrix2d::Identity(), params, 1e9, &m));
