@@ -41,8 +41,10 @@ for st, r in zip(s["settings"], rows):
     for metric in ("drift_percent", "ate_rmse_m", "nees_position_mean", "final_position_error_m", "estimator_cpu_fraction"):
         assert st[metric]["n"] == 1 and st[metric]["median"] == float(r[metric]), (metric, st[metric], r[metric])
     assert st["statuses"] == {"ok": 1}
-# Dust changes what the camera sees: the flights differ.
-assert rows[0]["features_inserted"] != rows[1]["features_inserted"]
+# Dust changes what the camera sees: the flights differ (in what the filter
+# inserted or where it ended; on 3 s either may coincide).
+figures = lambda r: (r["features_inserted"], r["drift_percent"], r["final_position_error_m"])
+assert figures(rows[0]) != figures(rows[1]), (figures(rows[0]), figures(rows[1]))
 html = open(os.path.join(out, "report.html")).read()
 assert "heatmap.png" in html and "metrics.png" in html and html.count("<tr>") == 5
 PY
