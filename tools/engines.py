@@ -114,11 +114,16 @@ def check(murk, scenario, sets, seeds=None):
 
 def remove_stale_partials(folder):
     """The leftovers of a run that was stopped: FOLDER.partial-* (murk's) and
-    FOLDER.log."""
+    FOLDER.log, which goes into FOLDER as murk.log when the run had finished
+    (its driver was stopped between the run's end and filing its log)."""
     for stale in glob.glob(folder + ".partial-*"):
         shutil.rmtree(stale, ignore_errors=True)
-    if not os.path.isdir(folder) and os.path.exists(folder + ".log"):
-        os.remove(folder + ".log")
+    log = folder + ".log"
+    if os.path.exists(log):
+        if os.path.isdir(folder) and not os.path.exists(os.path.join(folder, "murk.log")):
+            os.replace(log, os.path.join(folder, "murk.log"))
+        else:
+            os.remove(log)
 
 
 def _die_with_parent():
@@ -327,6 +332,9 @@ def fly(engine, runs, what):
     seconds, host) to FOLDER/engine.json.  Ctrl-C or SIGTERM: the flights
     under way are stopped and KeyboardInterrupt goes on up."""
     todo = [r for r in runs if not os.path.isdir(r["folder"])]
+    for r in runs:  # a finished run whose driver was stopped before it filed the run's log
+        if os.path.isdir(r["folder"]):
+            remove_stale_partials(r["folder"])
     progress = Progress(what, len(runs), len(runs) - len(todo))
     progress.show(0)
     outcomes, failed = {}, []
