@@ -35,9 +35,10 @@ TEST(EurocReplay, TheRealStaticClipInitialisesWithTheTruthsGravityAndHoldsStill)
   EXPECT_EQ(m["cameras"]["visible"], "cam0");
   EXPECT_FALSE(m["diverged"].get<bool>());
   EXPECT_LT(m["gravity_error_deg"].get<double>(), 1.0);  // issue 19's bound
-  // 15 mm: the 30-ms prior of the time offset (data murk did not record)
-  // lets the first frames pull the position before the standstill update
-  // engages at 0.7 s (9 mm under the simulated rig's 10 ms); final 8 mm.
+  // 20 mm: the 30-ms prior of the time offset (data murk did not record)
+  // lets the first frames pull the position by 13 mm before the standstill
+  // update engages at 0.7 s (9 mm under the simulated rig's 10 ms); final
+  // 10 mm.
   EXPECT_LT(m["max_position_error_m"].get<double>(), 0.02);
   EXPECT_LT(m["gyro_bias_error_rad_s"].get<double>(), 0.002);
   EXPECT_GT(m["features_inserted"].get<int>(), 20);
