@@ -81,6 +81,7 @@ LandmarkStep OffsetMotion::Carry(const LandmarkState& l, double s) const {
   LandmarkStep total;
   total.next = l;
   total.d_landmark.setIdentity();
+  if (!std::isfinite(s)) return total;  // the walk below would never reach it (MeasureLandmark refuses it first)
   // Walk from 0 towards s, one interval (or the held end rates) at a time.
   const int n = static_cast<int>(omega_C_.size());
   double at = 0.0;
@@ -106,6 +107,7 @@ bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eig
                      const OffsetMotion& motion, const ImagePyramid& pyramid, const MultilevelPatch& patch,
                      const Eigen::Matrix2d& warp, const PatchParams& params, double huber_k,
                      PhotometricMeasurement* m) {
+  if (!delta.allFinite()) return false;  // a non-finite covariance's iterate: the landmark goes
   LandmarkState li = l;
   li.q_mu = ExpQ(l.Tangent() * delta.head<2>()) * l.q_mu;
   // The iterate at its exposure, t̂ − δt_d.

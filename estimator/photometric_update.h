@@ -116,7 +116,8 @@ struct PhotometricMeasurement {
   PhotometricLinearization lin;
   Eigen::Matrix<double, 2, 3> H{Eigen::Matrix<double, 2, 3>::Zero()};
 };
-/// False when the iterate does not project into the image (H is then not set).
+/// False when the iterate does not project into the image or is not finite
+/// (H is then not set).
 bool MeasureLandmark(const CameraModel& model, const LandmarkState& l, const Eigen::Vector3d& delta,
                      const OffsetMotion& motion, const ImagePyramid& pyramid, const MultilevelPatch& patch,
                      const Eigen::Matrix2d& warp, const PatchParams& params, double huber_k,

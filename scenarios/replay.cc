@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iterator>
 #include <map>
 #include <memory>
 
@@ -57,15 +58,19 @@ class FrameSampler {
   FrameSampler(fs::path folder, std::int64_t t0_ns, int patch_extent_px)
       : folder_(std::move(folder)), t0_ns_(t0_ns), half_(patch_extent_px / 2) {}
 
-  /// Keeps the image if it is its camera's next sample.
+  /// Keeps the image while its camera's next sample is due: the filter may
+  /// skip it, and the next one will do.  A kept image the filter has not
+  /// processed within 1 s was skipped and is dropped.
   void Offer(const Image& image) {
-    std::int64_t& next = next_ns_[image.camera];
-    if (image.t_ns < next) return;
-    if (kept_.empty()) fs::create_directories(folder_);
+    if (image.t_ns < next_ns_[image.camera]) return;
+    for (auto it = kept_.begin(); it != kept_.end();)
+      it = it->first.first == image.camera && it->first.second < image.t_ns - ToNanoseconds(1.0) ? kept_.erase(it)
+                                                                                               : std::next(it);
+    if (!made_folder_) made_folder_ = fs::create_directories(folder_) || fs::is_directory(folder_);
     kept_[{image.camera, image.t_ns}] = image;
-    next = image.t_ns + ToNanoseconds(kFrameEvery_s);
   }
-  /// Writes the kept image this report is of, if any, with `mask` (its camera's, now).
+  /// Writes the kept image this report is of, if any, with `mask` (its
+  /// camera's, now); the camera's next sample is due kFrameEvery_s later.
   void Report(const estimator::FrameReport& r, const cv::Mat& mask) {
     const auto it = kept_.find({r.camera, r.stamp_ns});
     if (it == kept_.end()) return;
@@ -79,13 +84,17 @@ class FrameSampler {
     std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(r.camera), ToSeconds(r.stamp_ns - t0_ns_));
     cv::imwrite((folder_ / name).string(), view);
     if (!mask.empty()) cv::imwrite((folder_ / ("mask_" + std::string(name))).string(), mask);
-    kept_.erase(it);
+    const std::int64_t next = r.stamp_ns + ToNanoseconds(kFrameEvery_s);
+    next_ns_[r.camera] = next;
+    for (auto k = kept_.begin(); k != kept_.end();)  // this camera's others kept meanwhile are not due
+      k = k->first.first == r.camera && k->first.second < next ? kept_.erase(k) : std::next(k);
   }
 
  private:
   fs::path folder_;
   std::int64_t t0_ns_;
   int half_;
+  bool made_folder_{false};
   std::map<CameraId, std::int64_t> next_ns_;
   std::map<std::pair<CameraId, std::int64_t>, Image> kept_;
 };

@@ -182,9 +182,7 @@ class LocalEngine:
         for p, run, _, log in self.running:
             p.wait()
             log.close()
-            remove_stale_partials(run["folder"])
-            if not os.path.isdir(run["folder"]):
-                os.remove(log.name)
+            remove_stale_partials(run["folder"])  # the log too
         self.running = []
 
     def close(self):

@@ -218,9 +218,13 @@ def replay_plot(est, estimate, t0, events, out):
             d.fill_between(t[sel], td - 3 * sd, td + 3 * sd, color=color, alpha=0.2)
             d.plot(t[sel], td, color=color, label=f"{name} t̂_d, ±3σ")
     d.set(xlabel="time [s]", ylabel="[ms]", title="Time offset (stamp − exposure)")
-    d.set_ylim(*np.percentile(np.concatenate([est["time_offset"] - 3 * est["sigma_time_offset"],
-                                              est["time_offset"] + 3 * est["sigma_time_offset"]]), [2, 98]))
-    d.legend(loc="best", fontsize=8)
+    if "time_offset" in est:  # (replays before murk wrote it have no such column)
+        band = np.concatenate([est["time_offset"] - 3 * est["sigma_time_offset"],
+                               est["time_offset"] + 3 * est["sigma_time_offset"]])
+        band = band[np.isfinite(band)]
+        if band.size and np.ptp(np.percentile(band, [2, 98])) > 0:
+            d.set_ylim(*np.percentile(band, [2, 98]))
+        d.legend(loc="best", fontsize=8)
     for a in axes[1]:
         mark_events(a, events)
     finish(fig, axes.flat, out)

@@ -148,6 +148,7 @@ TEST(OffsetMotion, CarriesALandmarkThroughTheRatesAroundTheImage) {
   EXPECT_LT((carried.next.bearing() - by_hand.bearing()).norm(), 1e-12);
   EXPECT_NEAR(carried.next.rho, by_hand.rho, 1e-12);
   EXPECT_EQ((motion.Carry(l, 0.0).next.bearing() - l.bearing()).norm(), 0.0);
+  EXPECT_EQ((motion.Carry(l, NAN).next.bearing() - l.bearing()).norm(), 0.0);  // returns, unmoved
   // Forward, beyond the last bound, the last rate holds.
   LandmarkState fwd = l;
   for (int k = 8; k < 11; ++k) fwd = PropagateLandmark(fwd, h.omega_B[k], motion.v_C(), 0.005).next;
@@ -192,6 +193,9 @@ TEST(OffsetMotion, CarriesALandmarkThroughTheRatesAroundTheImage) {
         return Eigen::VectorXd(p.uv - m.uv);
       },
       Eigen::MatrixXd(m.d_uv.leftCols<2>()), 1e-7, 1e-4);
+  PhotometricMeasurement refused;  // an iterate from a non-finite covariance is refused, not measured
+  EXPECT_FALSE(MeasureLandmark(kModel, l, Eigen::Vector3d(0.0, 0.0, NAN), motion, pyramid, patch,
+                               Eigen::Matrix2d::Identity(), PatchParams{}, 1e9, &refused));
   const Eigen::Vector2d u_dot_now = PixelVelocity(kModel, l, motion.RateAt(0.0), motion.v_C());
   EXPECT_GT(u_dot_now.norm(), 3.0 * m.d_uv.col(2).norm());
 }
