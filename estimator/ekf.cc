@@ -79,11 +79,10 @@ void Ekf::Log(std::int64_t t_ns, const std::string& text) { events_.push_back({t
 
 void Ekf::Initialize(std::int64_t t_ns) {
   rest_noise_ = MeasureRestNoise(init_samples_);
-  std::string why;
+  std::vector<std::string> why;
   imu_ = CheckImuNoise(imu_, rest_noise_, params_.imu_noise_max_rest_ratio, &why);
   noise_.imu = imu_;
-  for (std::size_t a = 0, b; (b = why.find('\n', a)) != std::string::npos; a = b + 1)
-    Log(t_ns, "IMU noise: " + why.substr(a, b - a));
+  for (const std::string& line : why) Log(t_ns, "IMU noise: " + line);
   Log(t_ns, InitializeStatic(init_samples_, start_p_W_, start_yaw_, params_, imu_, x_, P_));
   t_ns_ = t_ns;
   initialized_ = true;
@@ -153,7 +152,7 @@ RateHistory Ekf::RatesAroundCore() const {
   h.omega_B.reserve(n - 1);
   for (std::size_t i = 0; i < n; ++i) {
     h.bounds_s.push_back(ToSeconds(at(i).t_ns - t_ns_));
-    if (i > 0) h.omega_B.push_back(0.5 * (at(i - 1).omega_B + at(i).omega_B) - x_.b_g);
+    if (i > 0) h.omega_B.push_back(Held(at(i - 1), at(i)).omega_B - x_.b_g);
   }
   return h;
 }

@@ -27,7 +27,8 @@ RestNoise MeasureRestNoise(const std::vector<ImuSample>& samples) {
   return rest;
 }
 
-ImuNoiseParams CheckImuNoise(const ImuNoiseParams& given, const RestNoise& rest, double max_ratio, std::string* why) {
+ImuNoiseParams CheckImuNoise(const ImuNoiseParams& given, const RestNoise& rest, double max_ratio,
+                             std::vector<std::string>* why) {
   ImuNoiseParams used = given;
   if (max_ratio <= 0.0) return used;
   auto check = [&](const char* name, double& sigma, double sigma_rest, const char* unit) {
@@ -36,9 +37,9 @@ ImuNoiseParams CheckImuNoise(const ImuNoiseParams& given, const RestNoise& rest,
     if (sigma > max_ratio * sigma_rest) sigma = max_ratio * sigma_rest;
     if (sigma == before || !why) return;
     char text[240];
-    std::snprintf(text, sizeof text, "%s %.3g %s is %.3g x what the IMU shows at rest (%.3g): the filter uses %.3g\n",
+    std::snprintf(text, sizeof text, "%s %.3g %s is %.3g x what the IMU shows at rest (%.3g): the filter uses %.3g",
                   name, before, unit, before / sigma_rest, sigma_rest, sigma);
-    *why += text;
+    why->push_back(text);
   };
   check("accelerometer noise density", used.accel_noise_density_m_s2_rthz, rest.accel_m_s2_rthz, "m/s2/sqrt(Hz)");
   check("gyroscope noise density", used.gyro_noise_density_rad_s_rthz, rest.gyro_rad_s_rthz, "rad/s/sqrt(Hz)");

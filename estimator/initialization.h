@@ -34,7 +34,7 @@ RestNoise MeasureRestNoise(const std::vector<ImuSample>& samples);
 /// value; the random walks are always the given ones.  `why`, if not null,
 /// gets one line per lowered value.
 ImuNoiseParams CheckImuNoise(const ImuNoiseParams& given, const RestNoise& rest, double max_ratio,
-                             std::string* why = nullptr);
+                             std::vector<std::string>* why = nullptr);
 
 /// The robot state and covariance from IMU samples at rest.  At rest the
 /// mean specific force is f̄ = R_W_Bᵀ·g_up + b_a (+ the mean's noise),

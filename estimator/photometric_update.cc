@@ -71,11 +71,16 @@ OffsetMotion::OffsetMotion(const FilterState& x, int camera, const RateHistory& 
   for (const Eigen::Vector3d& w : rates.omega_B) omega_C_.push_back(R_C_B * w);
 }
 
-Eigen::Vector3d OffsetMotion::RateAt(double s) const {
-  // The interval (s_k, s_k+1] holding s; the first or last beyond them.
-  const auto it = std::lower_bound(bounds_s_.begin() + 1, bounds_s_.end() - 1, s);
-  return omega_C_[static_cast<std::size_t>(it - (bounds_s_.begin() + 1))];
+// Both count the inner bounds s_1 … s_n−1 below (or not above) s.
+int OffsetMotion::IntervalEnding(double s) const {
+  return static_cast<int>(std::lower_bound(bounds_s_.begin() + 1, bounds_s_.end() - 1, s) - (bounds_s_.begin() + 1));
 }
+
+int OffsetMotion::IntervalStarting(double s) const {
+  return static_cast<int>(std::upper_bound(bounds_s_.begin() + 1, bounds_s_.end() - 1, s) - (bounds_s_.begin() + 1));
+}
+
+Eigen::Vector3d OffsetMotion::RateAt(double s) const { return omega_C_[static_cast<std::size_t>(IntervalEnding(s))]; }
 
 LandmarkStep OffsetMotion::Carry(const LandmarkState& l, double s) const {
   LandmarkStep total;
@@ -89,10 +94,10 @@ LandmarkStep OffsetMotion::Carry(const LandmarkState& l, double s) const {
     int k;  // the interval the walk is in
     double to;
     if (s > at) {
-      k = static_cast<int>(std::upper_bound(bounds_s_.begin() + 1, bounds_s_.end() - 1, at) - (bounds_s_.begin() + 1));
+      k = IntervalStarting(at);
       to = k + 1 < n ? std::min(s, bounds_s_[static_cast<std::size_t>(k + 1)]) : s;
     } else {
-      k = static_cast<int>(std::lower_bound(bounds_s_.begin() + 1, bounds_s_.end() - 1, at) - (bounds_s_.begin() + 1));
+      k = IntervalEnding(at);
       to = k > 0 ? std::max(s, bounds_s_[static_cast<std::size_t>(k)]) : s;
     }
     const LandmarkStep step = PropagateLandmark(total.next, omega_C_[static_cast<std::size_t>(k)], v_C_, to - at);

@@ -101,6 +101,11 @@ class OffsetMotion {
   LandmarkStep Carry(const LandmarkState& l, double s) const;
 
  private:
+  /// The interval (s_k, s_k+1] that holds s (the end ones beyond the
+  /// bounds), and [s_k, s_k+1), the one a walk forward from s enters.
+  int IntervalEnding(double s) const;
+  int IntervalStarting(double s) const;
+
   std::vector<double> bounds_s_;
   std::vector<Eigen::Vector3d> omega_C_;
   Eigen::Vector3d v_C_;

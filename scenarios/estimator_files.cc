@@ -1,6 +1,7 @@
 #include "scenarios/estimator_files.h"
 
 #include <cmath>
+#include <opencv2/imgcodecs.hpp>
 #include <stdexcept>
 
 namespace murk {
@@ -43,6 +44,14 @@ std::vector<double> WriteTracksCsv(const std::filesystem::path& path, const std:
     lengths.push_back(t.frames);
   }
   return lengths;
+}
+
+void WriteSampleFrame(const std::filesystem::path& frames_dir, CameraId camera, double t_s, const cv::Mat& view,
+                      const cv::Mat& mask) {
+  char name[64];
+  std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(camera), t_s);
+  cv::imwrite((frames_dir / name).string(), view);
+  if (!mask.empty()) cv::imwrite((frames_dir / ("mask_" + std::string(name))).string(), mask);
 }
 
 }  // namespace murk

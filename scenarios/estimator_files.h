@@ -4,6 +4,7 @@
 //   estimate.tum, groundtruth.tum  TUM trajectories: t [s] x y z qx qy qz qw
 //   estimator.csv                  one row per processed image (docs/estimator.md)
 //   tracks.csv                     every landmark's track length
+//   frames/                        sample frames and their entropy masks
 #pragma once
 
 #include <Eigen/Geometry>
@@ -29,5 +30,11 @@ void WriteEstimatorCsvRow(std::FILE* f, const estimator::FrameReport& r, double 
 /// tracks.csv: "camera,id,frames", a row per landmark; returns the track
 /// lengths (frames), in the rows' order.
 std::vector<double> WriteTracksCsv(const std::filesystem::path& path, const std::vector<estimator::TrackRecord>& tracks);
+
+/// A sample frame, `frames_dir`/<camera>_<t>.png (t in seconds, %08.3f:
+/// tools/report.py reads the name), and its mask as mask_<camera>_<t>.png
+/// unless `mask` is empty.
+void WriteSampleFrame(const std::filesystem::path& frames_dir, CameraId camera, double t_s, const cv::Mat& view,
+                      const cv::Mat& mask);
 
 }  // namespace murk

@@ -7,7 +7,6 @@
 #include <map>
 #include <memory>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "controller/attitude_controller.h"
@@ -80,10 +79,7 @@ class FrameSampler {
       const cv::Point c(static_cast<int>(std::lround(l.uv.x())), static_cast<int>(std::lround(l.uv.y())));
       cv::rectangle(view, c - cv::Point(half_, half_), c + cv::Point(half_, half_), cv::Scalar(0, 220, 0), 2);
     }
-    char name[64];
-    std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(r.camera), ToSeconds(r.stamp_ns - t0_ns_));
-    cv::imwrite((folder_ / name).string(), view);
-    if (!mask.empty()) cv::imwrite((folder_ / ("mask_" + std::string(name))).string(), mask);
+    WriteSampleFrame(folder_, r.camera, ToSeconds(r.stamp_ns - t0_ns_), view, mask);
     const std::int64_t next = r.stamp_ns + ToNanoseconds(kFrameEvery_s);
     next_ns_[r.camera] = next;
     for (auto k = kept_.begin(); k != kept_.end();)  // this camera's others kept meanwhile are not due

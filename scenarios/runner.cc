@@ -113,10 +113,8 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
     const cv::Mat mask = estimator ? estimator->MaskImage(f.image.camera) : cv::Mat();
     std::int64_t& next = next_frame_ns[f.image.camera];
     if (out_params.frames_every_s > 0 && f.exposure_ns >= next) {
-      char name[64];  // named by the exposure: the scene at that time
-      std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(f.image.camera), ToSeconds(f.exposure_ns));
-      cv::imwrite((partial / "frames" / name).string(), view);
-      if (!mask.empty()) cv::imwrite((partial / "frames" / ("mask_" + std::string(name))).string(), mask);
+      // Named by the exposure: the scene at that time.
+      WriteSampleFrame(partial / "frames", f.image.camera, ToSeconds(f.exposure_ns), view, mask);
       next += ToNanoseconds(out_params.frames_every_s);
     }
     if (!out_params.video) return;

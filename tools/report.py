@@ -149,6 +149,18 @@ def tracking_plot(control, gt, events, out):
     finish(fig, axes, out)
 
 
+def landmarks_panel(ax, est, t, held):
+    """The landmarks each camera's frames updated (and, with `held`, those the state held) over time t."""
+    for name, color in (("visible", "tab:blue"), ("thermal", "tab:orange")):
+        sel = est["camera"] == name
+        if sel.any():
+            ax.plot(t[sel], est[f"tracked_{name}"][sel], ".", ms=3, color=color, label=f"{name}: updated" if held else name)
+            if held:
+                ax.plot(t[sel], est[f"active_{name}"][sel], "-", lw=0.8, color=color, alpha=0.5, label=f"{name}: held")
+    ax.set(ylabel="landmarks", title="Landmarks per frame" if held else "Landmarks tracked per frame")
+    ax.legend(loc="best", fontsize=8)
+
+
 def estimator_plot(est, gt, events, out):
     t = est["t"]
     fig, axes = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
@@ -168,13 +180,7 @@ def estimator_plot(est, gt, events, out):
            color="0.4", label="3‖σ_p‖")
     n.set(ylabel="[m]", title="Position error")
     n.legend(loc="upper left", fontsize=8)
-    k = axes[1, 1]
-    for name, color in (("visible", "tab:blue"), ("thermal", "tab:orange")):
-        sel = est["camera"] == name
-        if sel.any():
-            k.plot(t[sel], est[f"tracked_{name}"][sel], ".", ms=3, color=color, label=name)
-    k.set(ylabel="landmarks", title="Landmarks tracked per frame")
-    k.legend(loc="best", fontsize=8)
+    landmarks_panel(axes[1, 1], est, t, held=False)
     d = axes[2, 1]
     ok = est["d_optimality"] > 0
     d.semilogy(t[ok], est["d_optimality"][ok], color="tab:green")
@@ -202,14 +208,8 @@ def replay_plot(est, estimate, t0, events, out):
         ax.set(xlabel=f"{'xyz'[i]} [m]", ylabel=f"{'xyz'[j]} [m]", aspect="equal",
                title=f"Estimated path {title}: extent {extent[i]:.2f} × {extent[j]:.2f} m")
         ax.legend(loc="best", fontsize=8)
-    k = axes[1, 0]
-    for name, color in (("visible", "tab:blue"), ("thermal", "tab:orange")):
-        sel = est["camera"] == name
-        if sel.any():
-            k.plot(t[sel], est[f"tracked_{name}"][sel], ".", ms=3, color=color, label=f"{name}: updated")
-            k.plot(t[sel], est[f"active_{name}"][sel], "-", lw=0.8, color=color, alpha=0.5, label=f"{name}: held")
-    k.set(xlabel="time [s]", ylabel="landmarks", title="Landmarks per frame")
-    k.legend(loc="best", fontsize=8)
+    landmarks_panel(axes[1, 0], est, t, held=True)
+    axes[1, 0].set_xlabel("time [s]")
     d = axes[1, 1]
     for name, color in (("visible", "tab:blue"), ("thermal", "tab:orange")):
         sel = est["camera"] == name

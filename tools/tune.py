@@ -224,15 +224,13 @@ def optimise(study, optuna, engine, space, seeds, metric, agg, n_trials, base_ru
     # pruned before it flies them again.
     active = [begin(optuna.trial.Trial(study, ft._trial_id))
               for ft in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))]
-    for at in active:
-        for seed in seeds:
-            engines.remove_stale_partials(os.path.join(at.folder, "seed-%d" % seed))
     # So does a flight of a trial that had already ended: pruned on its first
     # seed while the next was in the air, the kill stopped that one.
-    for ft in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED)):
-        if len(ft.params) == len(space):
-            for seed in seeds:
-                engines.remove_stale_partials(os.path.join(setting_dir(out, ft.params), "seed-%d" % seed))
+    ended = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
+    folders = {at.folder for at in active} | {setting_dir(out, t.params) for t in ended if len(t.params) == len(space)}
+    for folder in folders:
+        for seed in seeds:
+            engines.remove_stale_partials(os.path.join(folder, "seed-%d" % seed))
     progress = engines.Progress("tune", n_trials, finished(), unit="trials")
     inflight = {}  # run folder → ActiveTrial
 

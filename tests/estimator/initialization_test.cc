@@ -25,8 +25,10 @@ TEST(CheckImuNoise, LowersOnlyDensitiesTheRestContradictsFromAbove) {
   ImuNoiseParams given;
   given.accel_noise_density_m_s2_rthz = 0.18;    // 255× the rest's
   given.gyro_noise_density_rad_s_rthz = 1e-5;    // below the rest's: kept
+  std::vector<std::string> lines;
+  const ImuNoiseParams used = CheckImuNoise(given, r, 30.0, &lines);
   std::string why;
-  const ImuNoiseParams used = CheckImuNoise(given, r, 30.0, &why);
+  for (const std::string& line : lines) why += line + "\n";
   EXPECT_NEAR(used.accel_noise_density_m_s2_rthz, 30.0 * r.accel_m_s2_rthz, 1e-12);
   EXPECT_EQ(used.gyro_noise_density_rad_s_rthz, 1e-5);
   EXPECT_EQ(used.accel_random_walk_m_s3_rthz, given.accel_random_walk_m_s3_rthz);

@@ -16,6 +16,7 @@
 #include <string>
 
 #include "drivers/euroc_dataset.h"
+#include "scenarios/trajectory_file.h"
 
 namespace murk {
 namespace {
@@ -110,26 +111,13 @@ TEST(RealsenseReplay, TheHandheldWalkHoldsWithoutResetsAndFindsItsTimeOffset) {
   EXPECT_EQ(c["resets"], 0);
   EXPECT_NEAR(t_d - c["time_offset_ms_visible"].get<double>(), 45.0, 3.0);
   // Both estimates at the IMU's stamps (the same clock): the largest distance.
-  auto read = [](const fs::path& tum) {
-    std::map<std::string, Eigen::Vector3d> path;
-    std::ifstream in(tum);
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.empty() || line[0] == '#') continue;
-      std::istringstream row(line);
-      std::string t;
-      Eigen::Vector3d p;
-      row >> t >> p.x() >> p.y() >> p.z();
-      path[t] = p;
-    }
-    return path;
-  };
-  const auto a = read(tmp / "as_given" / "estimate.tum"), b = read(tmp / "fixed" / "estimate.tum");
+  std::map<double, Eigen::Vector3d> fixed_at;
+  for (const StampedPose& p : ReadTrajectory((tmp / "fixed" / "estimate.tum").string())) fixed_at[p.t_s] = p.p;
   double worst = 0.0;
   int common = 0;
-  for (const auto& [t, p] : a)
-    if (const auto it = b.find(t); it != b.end()) {
-      worst = std::max(worst, (p - it->second).norm());
+  for (const StampedPose& p : ReadTrajectory((tmp / "as_given" / "estimate.tum").string()))
+    if (const auto it = fixed_at.find(p.t_s); it != fixed_at.end()) {
+      worst = std::max(worst, (p.p - it->second).norm());
       ++common;
     }
   std::printf("as given against hand-corrected: %d common stamps, at most %.3f m apart\n", common, worst);
