@@ -35,7 +35,7 @@ cv::Mat OpticalFlow(const cv::Mat& depth_m, const CameraIntrinsics& k, const Cam
 /// at most `tap_spacing_px` along the flow, a power of two of them up to 16
 /// (the midpoint rule: half a pixel puts a ramp's slope within 6 % of the
 /// integral's; a smear longer than 8 px takes its taps further apart),
-/// summed by doubling in 1 + log₂n remaps.  A moving edge becomes a ramp
+/// summed by doubling in 1 + log₂n passes.  A moving edge becomes a ramp
 /// f·v·T/Z pixels wide.
 cv::Mat ExposureBlur(const cv::Mat& J, const cv::Mat& flow, double exposure_s, double tap_spacing_px = 0.5);
 
