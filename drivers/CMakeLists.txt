@@ -43,7 +43,7 @@ endif()
 # The hardware path: sources of sensor data other than the simulator.  Never
 # MuJoCo or OpenGL: models, Eigen, OpenCV, yaml-cpp and ROS1 only.
 murk_folder_library(NAME drivers
-  SOURCES euroc_dataset.cc euroc_recorder.cc kalibr_yaml.cc recording.cc reorder_buffer.cc rig_file.cc ${ros_sources}
+  SOURCES euroc_dataset.cc euroc_recorder.cc kalibr_yaml.cc recording.cc rig_file.cc ${ros_sources}
   PUBLIC_DEPS murk_models
   PRIVATE_DEPS opencv_core opencv_imgcodecs yaml-cpp ${ros_deps})
 if(MURK_HAVE_ROS1)

@@ -3,7 +3,7 @@
 //   murk_ros --config node.yaml        (or the private parameter ~config)
 // Subscribes to the rig file's IMU and camera topics, feeds estimator::Ekf
 // as `murk replay` does (messages in stamp order, IMU first on ties, via
-// drivers/reorder_buffer.h; the world frame is the start: position 0, yaw 0
+// estimator/reorder_buffer.h; the world frame is the start: position 0, yaw 0
 // where the filter initialises), and publishes
 //   topics.odometry  nav_msgs/Odometry at every IMU sample once initialised:
 //                    pose of body in world with its 6×6 covariance (δp, δθ in
@@ -43,11 +43,11 @@
 #include "controller/linear_mpc.h"
 #include "controller/safety_monitor.h"
 #include "controller/trajectory.h"
-#include "drivers/reorder_buffer.h"
 #include "drivers/rig_file.h"
 #include "drivers/ros_messages.h"
 #include "estimator/ekf.h"
 #include "estimator/estimator_params.h"
+#include "estimator/reorder_buffer.h"
 #include "models/config.h"
 #include "models/vehicle_spec.h"
 
@@ -379,7 +379,7 @@ class Node {
   NodeParams params_;
   RigFile rig_;
   VehicleSpec vehicle_;
-  ReorderBuffer reorder_;
+  estimator::ReorderBuffer reorder_;
   controller::LinearMpc mpc_;
   controller::SafetyMonitor monitor_;
   std::unique_ptr<estimator::Ekf> ekf_;

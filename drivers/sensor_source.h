@@ -8,7 +8,6 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
-#include <variant>
 #include <vector>
 
 #include "models/camera_calibration.h"
@@ -22,13 +21,6 @@ struct SensorCalibration {
   RigCalibration rig;  // a camera the source does not have is disabled
   ImuNoiseParams imu;
 };
-
-using SensorMessage = std::variant<ImuSample, Image>;
-
-/// The stamp of a message.
-inline std::int64_t StampOf(const SensorMessage& m) {
-  return std::visit([](const auto& x) { return x.t_ns; }, m);
-}
 
 /// The truth at a time, when a source has it (a motion-capture system, the
 /// simulator): the state (its body rate may be unknown, then zero) and the

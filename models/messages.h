@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <variant>
 #include <vector>
 
 namespace murk {
@@ -92,6 +93,14 @@ struct Image {
   std::vector<std::uint8_t> data;  // row-major, width·height·(1 or 2) bytes
   bool frozen{false};
 };
+
+/// What a sensor delivers: an IMU sample or a camera image.
+using SensorMessage = std::variant<ImuSample, Image>;
+
+/// The stamp of a message.
+inline std::int64_t StampOf(const SensorMessage& m) {
+  return std::visit([](const auto& x) { return x.t_ns; }, m);
+}
 
 /// Thrust commands for the four rotors (N), in the order of VehicleSpec's rotors.
 using RotorThrusts = std::array<double, 4>;

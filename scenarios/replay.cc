@@ -155,12 +155,12 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
   // position and yaw at the first replayed message (a simulated flight's
   // take-off pose), else the start's.  Data from before the truth begins
   // is not replayed (EuRoC's truth often starts a second after the IMU).
-  std::optional<drivers::SensorMessage> first = dataset.Next();
-  while (first && !gt.empty() && drivers::StampOf(*first) < gt.front().state.t_ns) first = dataset.Next();
+  std::optional<SensorMessage> first = dataset.Next();
+  while (first && !gt.empty() && StampOf(*first) < gt.front().state.t_ns) first = dataset.Next();
   if (!first) throw ConfigError(source + ": no sensor data" + (gt.empty() ? "" : " within the ground truth's time span"));
   Eigen::Vector3d start_p = Eigen::Vector3d::Zero();
   double start_yaw = 0.0;
-  if (const auto g0 = TruthAt(gt, drivers::StampOf(*first))) {
+  if (const auto g0 = TruthAt(gt, StampOf(*first))) {
     start_p = g0->state.p_W_B;
     start_yaw = controller::YawOf(g0->state.q_W_B);
   }
@@ -184,11 +184,11 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     double max_error = 0.0, gravity_error_deg = NAN, nees_sum = 0.0;
     int nees_count = 0;
     bool was_initialized = false;
-    const std::int64_t t0_ns = drivers::StampOf(*first);
+    const std::int64_t t0_ns = StampOf(*first);
     const estimator::PatchParams& patch = e.ekf.patch;
     FrameSampler sampler(partial / "frames", t0_ns, patch.size << patch.last_level);
     int resets_seen = 0;
-    for (std::optional<drivers::SensorMessage> msg = std::move(first); msg; msg = dataset.Next()) {
+    for (std::optional<SensorMessage> msg = std::move(first); msg; msg = dataset.Next()) {
       if (const ImuSample* s = std::get_if<ImuSample>(&*msg)) {
         // After a divergence reset, the in-motion re-initialisation a
         // flight's safety monitor asks for (Ekf::ReinitializeInAir): the

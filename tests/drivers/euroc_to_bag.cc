@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     for (const auto& g : gt) rec.AddGroundTruth(g);
     int n = 0;
     for (auto m = euroc.Next(); m; m = euroc.Next()) {
-      if (skip && !gt.empty() && murk::drivers::StampOf(*m) < gt.front().state.t_ns) continue;
+      if (skip && !gt.empty() && murk::StampOf(*m) < gt.front().state.t_ns) continue;
       rec.Add(*m);
       ++n;
     }

@@ -143,7 +143,7 @@ DatasetStats Read(const std::string& path, const std::optional<std::pair<double,
   // The images as they stream (the IMU is read whole above).
   std::unique_ptr<drivers::SensorSource> source = drivers::OpenRecording(path, "");
   bool first_image = true;
-  while (std::optional<drivers::SensorMessage> m = source->Next()) {
+  while (std::optional<SensorMessage> m = source->Next()) {
     const Image* image = std::get_if<Image>(&*m);
     if (!image) continue;
     if (first_image) first = std::min(first, image->t_ns);

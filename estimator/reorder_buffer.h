@@ -13,9 +13,9 @@
 #include <utility>
 #include <vector>
 
-#include "drivers/sensor_source.h"
+#include "models/messages.h"
 
-namespace murk::drivers {
+namespace murk::estimator {
 
 class ReorderBuffer {
  public:
@@ -40,4 +40,4 @@ class ReorderBuffer {
   int dropped_{0};
 };
 
-}  // namespace murk::drivers
+}  // namespace murk::estimator

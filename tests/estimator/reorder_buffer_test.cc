@@ -1,10 +1,10 @@
-// The node's reorder buffer: stamp order with the IMU first on ties, a
+// The filter session's reorder buffer: stamp order with the IMU first on ties, a
 // window of hold, late messages dropped and counted.
-#include "drivers/reorder_buffer.h"
+#include "estimator/reorder_buffer.h"
 
 #include <gtest/gtest.h>
 
-namespace murk::drivers {
+namespace murk::estimator {
 namespace {
 
 SensorMessage Imu(std::int64_t t) {
@@ -44,4 +44,4 @@ TEST(ReorderBuffer, ReleasesInSourceOrderAfterTheWindow) {
 }
 
 }  // namespace
-}  // namespace murk::drivers
+}  // namespace murk::estimator

@@ -1,8 +1,8 @@
-#include "drivers/reorder_buffer.h"
+#include "estimator/reorder_buffer.h"
 
 #include <algorithm>
 
-namespace murk::drivers {
+namespace murk::estimator {
 namespace {
 
 // std::push_heap keeps the largest first; the earliest message is wanted.
@@ -32,4 +32,4 @@ std::optional<SensorMessage> ReorderBuffer::Pop(bool flush) {
   return m;
 }
 
-}  // namespace murk::drivers
+}  // namespace murk::estimator
