@@ -89,6 +89,7 @@ murk_test(scenarios/seed_batch_test.cc LIBS murk_scenarios)
 murk_test(scenarios/trajectory_metrics_test.cc LIBS murk_scenarios)
 murk_test(drivers/euroc_dataset_test.cc LIBS murk_drivers opencv_imgcodecs)
 murk_test(estimator/reorder_buffer_test.cc LIBS murk_estimator)
+murk_test(estimator/filter_session_test.cc LIBS murk_estimator)
 murk_test(scenarios/replay_test.cc LIBS murk_scenarios)
 # Real datasets (EuRoC) live outside the repository.
 if(EXISTS "${CMAKE_SOURCE_DIR}/../shared/data")
