@@ -1,10 +1,11 @@
 // murk_ros: the filter, the safety monitor and the MPC on live ROS1 topics
 // (docs/hardware.md, "The ROS1 node").
 //   murk_ros --config node.yaml        (or the private parameter ~config)
-// Subscribes to the rig file's IMU and camera topics, feeds estimator::Ekf
-// as `murk replay` does (messages in stamp order, IMU first on ties, via
-// estimator/reorder_buffer.h; the world frame is the start: position 0, yaw 0
-// where the filter initialises), and publishes
+// Subscribes to the rig file's IMU and camera topics, pushes them into the
+// filter session (estimator/filter_session.h) as `murk replay` does, with a
+// reorder window (messages in stamp order, IMU first on ties; the world
+// frame is the start: position 0, yaw 0 where the filter initialises), and
+// publishes
 //   topics.odometry  nav_msgs/Odometry at every IMU sample once initialised:
 //                    pose of body in world with its 6×6 covariance (δp, δθ in
 //                    world axes), twist in body axes (v_B = R_W_Bᵀ·v_W, ω_B)
@@ -45,9 +46,8 @@
 #include "controller/trajectory.h"
 #include "drivers/rig_file.h"
 #include "drivers/ros_messages.h"
-#include "estimator/ekf.h"
 #include "estimator/estimator_params.h"
-#include "estimator/reorder_buffer.h"
+#include "estimator/filter_session.h"
 #include "models/config.h"
 #include "models/vehicle_spec.h"
 
@@ -135,13 +135,12 @@ class HoverAt : public controller::Trajectory {
   controller::TrajectoryPoint point_;
 };
 
-class Node {
+class Node : private estimator::SessionSink {
  public:
   Node(ros::NodeHandle& nh, const NodeParams& params, const RigFile& rig)
       : params_(params),
         rig_(rig),
         vehicle_(params.control.vehicle.path.empty() ? VehicleSpec{} : LoadVehicleSpec(params.control.vehicle.path)),
-        reorder_(ToNanoseconds(params.reorder_window_s)),
         mpc_(params.control.mpc, vehicle_),
         monitor_(params.control.safety) {
     roles_.resize(rig_.cameras.size());
@@ -161,11 +160,12 @@ class Node {
   /// One line for the log at the end.
   std::string Summary() const {
     char b[256];
-    const Odometry o = ekf_ && ekf_->initialized() ? ekf_->Estimate() : Odometry{};
+    const bool up = session_ && session_->filter().initialized();
+    const Odometry o = up ? session_->filter().Estimate() : Odometry{};
     std::snprintf(b, sizeof b,
                   "murk_ros: %d IMU samples, %d/%d images (visible/thermal), %d dropped late, initialized %d, "
                   "final p_W_B %.3f %.3f %.3f",
-                  imu_count_, frames_[0], frames_[1], reorder_.dropped(), ekf_ && ekf_->initialized() ? 1 : 0,
+                  imu_count_, frames_[0], frames_[1], session_ ? session_->dropped_late() : 0, up ? 1 : 0,
                   o.p_W_B.x(), o.p_W_B.y(), o.p_W_B.z());
     return b;
   }
@@ -173,8 +173,7 @@ class Node {
  private:
   void OnImu(const sensor_msgs::ImuConstPtr& m) {
     if (!first_imu_ns_) first_imu_ns_ = StampNs(m->header);
-    reorder_.Push(FromMsg(*m));
-    Drain();
+    Accept(FromMsg(*m));
   }
 
   void OnImage(std::size_t i, const sensor_msgs::Image& m) {
@@ -199,10 +198,9 @@ class Node {
                          m.encoding.c_str());
       return;
     }
-    if (ekf_ && excluded_[i]) return;  // left out when the filter started
+    if (session_ && excluded_[i]) return;  // left out when the filter started
     const int depth = rc.bit_depth > 0 ? rc.bit_depth : (id == CameraId::kThermal ? 16 : 8);
-    reorder_.Push(FromMsg(m, id, depth));
-    Drain();
+    Accept(FromMsg(m, id, depth));
   }
 
   void OnGoal(const geometry_msgs::PoseStampedConstPtr& m) {
@@ -218,7 +216,7 @@ class Node {
   // the silent ones; messages before are dropped (the world frame is the
   // start anyway).
   bool StartFilter(std::int64_t now_ns) {
-    if (ekf_) return true;
+    if (session_) return true;
     bool all = true;
     for (const auto& r : roles_) all = all && r.has_value();
     if (!all && (!first_imu_ns_ || now_ns - *first_imu_ns_ < ToNanoseconds(params_.camera_wait_s))) return false;
@@ -234,31 +232,32 @@ class Node {
       }
       (*roles_[i] == CameraId::kThermal ? calib.thermal : calib.visible) = rig_.cameras[i].calibration;
     }
-    const estimator::EstimatorParams& e = params_.estimator;
-    ekf_ = std::make_unique<estimator::Ekf>(e.ekf, calib, rig_.imu, e.entropy_mask, e.corners, Eigen::Vector3d::Zero(), 0.0);
+    estimator::SessionOptions options;
+    options.reorder_window_ns = ToNanoseconds(params_.reorder_window_s);
+    session_ = std::make_unique<estimator::FilterSession>(params_.estimator, calib, rig_.imu, Eigen::Vector3d::Zero(), 0.0,
+                                                          options);
+    session_->AddSink(this);
     ROS_INFO("murk_ros: filter started (visible %s, thermal %s)", calib.visible.enabled ? "on" : "off",
              calib.thermal.enabled ? "on" : "off");
     return true;
   }
 
-  // Feeds what the reorder buffer releases, as scenarios/replay.cc does.
-  void Drain() {
-    while (std::optional<SensorMessage> msg = reorder_.Pop()) {
-      const std::int64_t t = StampOf(*msg);
-      if (!StartFilter(t)) continue;
-      if (const ImuSample* s = std::get_if<ImuSample>(&*msg)) {
-        ++imu_count_;
-        ekf_->AddImu(*s);
-        if (ekf_->initialized()) PublishOdometry(ekf_->Estimate());
-        if (t - last_tick_ns_ >= ToNanoseconds(1.0 / params_.control.rate_hz)) ControlTick(t);
-      } else {
-        const Image& im = std::get<Image>(*msg);
-        ++frames_[static_cast<std::size_t>(IndexOf(im.camera))];
-        ekf_->AddImage(im);
-      }
-      for (const auto& ev : ekf_->TakeEvents()) ROS_INFO("murk_ros: filter %.3f %s", ToSeconds(ev.t_ns), ev.text.c_str());
-      ekf_->TakeReports();
-    }
+  // Into the session once the filter has started (the messages before are
+  // dropped).
+  void Accept(SensorMessage msg) {
+    if (!StartFilter(StampOf(msg))) return;
+    if (std::holds_alternative<ImuSample>(msg)) ++imu_count_;
+    else ++frames_[static_cast<std::size_t>(IndexOf(std::get<Image>(msg).camera))];
+    session_->Push(std::move(msg));
+  }
+
+  // The session's sink: odometry out, the control tick on IMU stamps.
+  void OnEstimate(const Odometry& o, const estimator::Ekf&) override { PublishOdometry(o); }
+  void OnImu(const ImuSample& s, const estimator::Ekf&) override {
+    if (s.t_ns - last_tick_ns_ >= ToNanoseconds(1.0 / params_.control.rate_hz)) ControlTick(s.t_ns);
+  }
+  void OnEvent(const estimator::FilterEvent& ev) override {
+    ROS_INFO("murk_ros: filter %.3f %s", ToSeconds(ev.t_ns), ev.text.c_str());
   }
 
   void PublishOdometry(const Odometry& o) {
@@ -308,19 +307,20 @@ class Node {
     using controller::SafetyMode;
     const double dt = last_tick_ns_ > 0 ? ToSeconds(t - last_tick_ns_) : 1.0 / params_.control.rate_hz;
     last_tick_ns_ = t;
-    const bool up = ekf_->initialized();
-    const controller::FilterHealth health{t, up, up ? ekf_->tracked_last() : 0, up ? ekf_->position_sigma_m() : 0.0,
-                                          ekf_->resets()};
+    const estimator::Ekf& ekf = session_->filter();
+    const bool up = ekf.initialized();
+    const controller::FilterHealth health{t, up, up ? ekf.tracked_last() : 0, up ? ekf.position_sigma_m() : 0.0,
+                                          ekf.resets()};
     const SafetyMode before = monitor_.mode();
     const controller::SafetyMonitor::Decision d = monitor_.Update(health);
     for (const controller::SafetyEvent& ev : monitor_.TakeEvents())
       ROS_WARN("murk_ros: safety %s → %s: %s; %s", controller::ToString(ev.from), controller::ToString(ev.to),
                ev.cause.c_str(), ev.action.c_str());
-    if (d.request_reinit) ekf_->ReinitializeInAir(t);
+    if (d.request_reinit) session_->Reinitialize(t);
     if (++tick_count_ % std::max(1, static_cast<int>(params_.control.rate_hz / 10.0)) == 0) PublishHealth(health);
     if (!up) return;  // no command before the filter is up
 
-    const VehicleState state = ekf_->Estimate().State();
+    const VehicleState state = ekf.Estimate().State();
     if (before == SafetyMode::kNominal && d.mode != SafetyMode::kNominal) hold_z_m_ = state.p_W_B.z();
     if (before != SafetyMode::kLanding && d.mode == SafetyMode::kLanding) landing_start_ns_ = t;
     if (!goal_) goal_ = std::make_unique<HoverAt>(state.p_W_B, controller::YawOf(state.q_W_B));
@@ -355,14 +355,15 @@ class Node {
     DiagnosticStatus f;
     f.name = "murk: filter";
     f.hardware_id = "murk";
-    const bool diverged = ekf_->diverged();
+    const estimator::Ekf& ekf = session_->filter();
+    const bool diverged = ekf.diverged();
     f.level = diverged ? DiagnosticStatus::ERROR : (h.initialized ? DiagnosticStatus::OK : DiagnosticStatus::WARN);
     f.message = diverged ? "diverged" : (h.initialized ? "tracking" : "initialising");
     f.values = {kv("initialized", h.initialized ? "true" : "false"), kv("diverged", diverged ? "true" : "false"),
                 kv("resets", std::to_string(h.resets)), kv("tracked_landmarks", std::to_string(h.tracked_landmarks)),
                 kv("position_sigma_m", std::to_string(h.position_sigma_m)),
-                kv("features_inserted", std::to_string(ekf_->inserted_total(0) + ekf_->inserted_total(1))),
-                kv("dropped_late", std::to_string(reorder_.dropped()))};
+                kv("features_inserted", std::to_string(ekf.inserted_total(0) + ekf.inserted_total(1))),
+                kv("dropped_late", std::to_string(session_->dropped_late()))};
     DiagnosticStatus s;
     s.name = "murk: safety monitor";
     s.hardware_id = "murk";
@@ -379,10 +380,9 @@ class Node {
   NodeParams params_;
   RigFile rig_;
   VehicleSpec vehicle_;
-  estimator::ReorderBuffer reorder_;
   controller::LinearMpc mpc_;
   controller::SafetyMonitor monitor_;
-  std::unique_ptr<estimator::Ekf> ekf_;
+  std::unique_ptr<estimator::FilterSession> session_;
   std::unique_ptr<controller::Trajectory> goal_;
   std::vector<std::optional<CameraId>> roles_;  // per rig camera, from its first image
   std::vector<bool> excluded_;                  // rig cameras left out when the filter started

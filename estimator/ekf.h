@@ -108,15 +108,6 @@ class Ekf {
   /// Queues an image, processed when the core reaches its exposure time;
   /// skipped (and logged) if the core is already past it.
   void AddImage(const Image& image);
-  /// The IMU time from which the core may process an image of `camera`
-  /// stamped `stamp_ns`: its estimated exposure (stamp − t̂_d) plus
-  /// CoreLagS().  An image added before the IMU sample of that time is
-  /// processed as if it had been added when it arrived, so a caller may
-  /// form it until then.
-  std::int64_t ImageDueNs(CameraId camera, std::int64_t stamp_ns) const {
-    return stamp_ns - ToNanoseconds(x_.cameras[static_cast<std::size_t>(IndexOf(camera))].time_offset_s) +
-           ToNanoseconds(CoreLagS());
-  }
   /// How far the core lags the latest IMU sample:
   ///   L = min(max_core_lag_s, max_image_delay_s + max(0, max_c (t̂_d,c + 3·σ_td,c)))
   /// over the enabled cameras c.  An image stamped s reaches the filter at

@@ -5,7 +5,6 @@
 #include <stdexcept>
 
 #include "controller/attitude_controller.h"
-#include "models/cpu_clock.h"
 #include "scenarios/estimator_files.h"
 #include "scenarios/trajectory_metrics.h"
 
@@ -42,8 +41,8 @@ nlohmann::ordered_json EstimatorMetrics::ToJson() const {
 }
 
 EstimatorRun::EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder)
-    : ekf_(scenario.params.estimator.ekf, scenario.BelievedRig(), scenario.BelievedImu(),
-           scenario.params.estimator.entropy_mask, scenario.params.estimator.corners, start.p_W_B, controller::YawOf(start.q_W_B)),
+    : session_(scenario.params.estimator, scenario.BelievedRig(), scenario.BelievedImu(), start.p_W_B,
+               controller::YawOf(start.q_W_B)),
       T_B_C_{scenario.params.sensors.visible.mount.T_B_C(), scenario.params.sensors.thermal.mount.T_B_C()},
       time_offsets_s_{scenario.params.sensors.visible.mount.time_offset_s,
                       scenario.params.sensors.thermal.mount.time_offset_s},
@@ -58,6 +57,7 @@ EstimatorRun::EstimatorRun(const Scenario& scenario, const VehicleState& start, 
              landmarks_.get());
   WriteTumHeader(tum_.get());
   WriteEstimatorCsvHeader(csv_.get());
+  session_.AddSink(this);
 }
 
 EstimatorRun::~EstimatorRun() = default;
@@ -68,63 +68,62 @@ std::vector<sim::CameraFrame> EstimatorRun::OnStep(StepEvents& ev) {
                  controller::ToString(e.to), e.cause.c_str(), e.action.c_str());
   std::vector<sim::CameraFrame> formed;
   // A frame goes to the filter only when the filter's core is about to need
-  // it (Ekf::ImageDueNs, less one IMU interval of margin), so that its lane
-  // may still be forming it while the physics and the filter go on.
+  // it (FilterSession::ImageDueNs, less one IMU interval of margin), so that
+  // its lane may still be forming it while the physics and the filter go on.
   auto take = [&](sim::PendingFrame& p, bool for_filter) {
     sim::CameraFrame f = p.frame.get();
     if (for_filter) {
-      const double cpu0 = ThreadCpuMs();
-      ekf_.AddImage(f.image);
-      cpu_ms_ += ThreadCpuMs() - cpu0;
       pending_depths_.push_back({IndexOf(f.image.camera), f.image.t_ns, f.exposure_ns, f.depth_m});
       if (pending_depths_.size() > kMaxPendingFrames) pending_depths_.pop_front();  // a filter that reports nothing
+      session_.Push(f.image);
     }
     formed.push_back(std::move(f));
   };
-  const double cpu0 = ThreadCpuMs();
-  if (ev.reinitialize_filter && ekf_.initialized()) ekf_.ReinitializeInAir(ev.imu ? ev.imu->t_ns : last_imu_ns_);
-  cpu_ms_ += ThreadCpuMs() - cpu0;
+  if (ev.reinitialize_filter) session_.Reinitialize(ev.imu ? ev.imu->t_ns : last_imu_ns_);
+  // The truth first: the reports the sample brings are scored against it.
+  if (ev.groundtruth) {
+    const VehicleState& s = ev.groundtruth->truth.state;
+    recent_truth_.push_back(*ev.groundtruth);
+    truth_.push_back({ToSeconds(s.t_ns), s.p_W_B, s.q_W_B});
+    if (recent_truth_.size() > 64) recent_truth_.pop_front();
+  }
   if (ev.imu) {
     constexpr std::int64_t kMargin_ns = 5'000'000;
     for (auto p = waiting_.begin(); p != waiting_.end();) {
-      if (ekf_.ImageDueNs(p->camera, p->stamp_ns) - kMargin_ns > ev.imu->t_ns) {
+      if (session_.ImageDueNs(p->camera, p->stamp_ns) - kMargin_ns > ev.imu->t_ns) {
         ++p;
         continue;
       }
       take(*p, true);
       p = waiting_.erase(p);
     }
-    const double cpu1 = ThreadCpuMs();
-    ekf_.AddImu(*ev.imu);
-    cpu_ms_ += ThreadCpuMs() - cpu1;
+    session_.Push(*ev.imu);
     last_imu_ns_ = ev.imu->t_ns;
   }
+  const estimator::Ekf& ekf = session_.filter();
   for (sim::PendingFrame& p : ev.forming) {
-    if (ekf_.initialized()) waiting_.push_back(std::move(p));
+    if (ekf.initialized()) waiting_.push_back(std::move(p));
     else take(p, false);  // before the filter is up: not for it
   }
   ev.forming.clear();
-  if (ev.groundtruth) {
+  if (ev.groundtruth && ekf.initialized()) {
     const VehicleState& s = ev.groundtruth->truth.state;
-    recent_truth_.push_back(*ev.groundtruth);
-    truth_.push_back({ToSeconds(s.t_ns), s.p_W_B, s.q_W_B});
-    if (recent_truth_.size() > 64) recent_truth_.pop_front();
-    if (ekf_.initialized()) {
-      if (last_true_p_) distance_m_ += (s.p_W_B - *last_true_p_).norm();
-      last_true_p_ = s.p_W_B;
-      last_truth_ = s;
-    }
-  }
-  for (const auto& e : ekf_.TakeEvents()) std::fprintf(log_.get(), "%.6f %s\n", ToSeconds(e.t_ns), e.text.c_str());
-  Consume(ekf_.TakeReports());
-  if (ev.imu && ekf_.initialized()) {
-    const Odometry o = ekf_.Estimate();
-    WriteTumRow(tum_.get(), o.t_ns, o.p_W_B, o.q_W_B);
-    estimate_.push_back({ToSeconds(o.t_ns), o.p_W_B, o.q_W_B});
-    if (!first_estimate_ns_) first_estimate_ns_ = o.t_ns;
-    run_s_ = ToSeconds(o.t_ns - *first_estimate_ns_);
+    if (last_true_p_) distance_m_ += (s.p_W_B - *last_true_p_).norm();
+    last_true_p_ = s.p_W_B;
+    last_truth_ = s;
   }
   return formed;
+}
+
+void EstimatorRun::OnEstimate(const Odometry& o, const estimator::Ekf&) {
+  WriteTumRow(tum_.get(), o.t_ns, o.p_W_B, o.q_W_B);
+  estimate_.push_back({ToSeconds(o.t_ns), o.p_W_B, o.q_W_B});
+  if (!first_estimate_ns_) first_estimate_ns_ = o.t_ns;
+  run_s_ = ToSeconds(o.t_ns - *first_estimate_ns_);
+}
+
+void EstimatorRun::OnEvent(const estimator::FilterEvent& e) {
+  std::fprintf(log_.get(), "%.6f %s\n", ToSeconds(e.t_ns), e.text.c_str());
 }
 
 std::vector<sim::CameraFrame> EstimatorRun::Drain() {
@@ -134,27 +133,25 @@ std::vector<sim::CameraFrame> EstimatorRun::Drain() {
   return formed;
 }
 
-void EstimatorRun::Consume(const std::vector<estimator::FrameReport>& reports) {
-  for (const auto& r : reports) {
-    const Odometry& o = r.odometry;
-    std::optional<Eigen::Vector3d> p_true;
-    if (const std::optional<Eigen::Isometry3d> T = TruePoseAt(o.t_ns)) p_true = T->translation();
-    double err = NAN, nees = NAN;
-    const Eigen::Matrix3d Pp = o.pose_covariance.topLeftCorner<3, 3>();
-    if (p_true) {
-      err = (o.p_W_B - *p_true).norm();
-      nees = PositionNees(o.p_W_B, *p_true, Pp);
-      if (std::isfinite(nees)) {
-        nees_sum_ += nees;
-        ++nees_count_;
-      }
+void EstimatorRun::OnReport(const estimator::FrameReport& r, const estimator::Ekf& filter) {
+  const Odometry& o = r.odometry;
+  std::optional<Eigen::Vector3d> p_true;
+  if (const std::optional<Eigen::Isometry3d> T = TruePoseAt(o.t_ns)) p_true = T->translation();
+  double err = NAN, nees = NAN;
+  const Eigen::Matrix3d Pp = o.pose_covariance.topLeftCorner<3, 3>();
+  if (p_true) {
+    err = (o.p_W_B - *p_true).norm();
+    nees = PositionNees(o.p_W_B, *p_true, Pp);
+    if (std::isfinite(nees)) {
+      nees_sum_ += nees;
+      ++nees_count_;
     }
-    ScoreLandmarks(r);
-    if (std::isfinite(err)) latest_error_m_.store(err, std::memory_order_relaxed);
-    frame_ms_.push_back(r.update_ms);
-    dopt_last_ = r.d_optimality;
-    WriteEstimatorCsvRow(csv_.get(), r, err, nees);
   }
+  ScoreLandmarks(r, filter);
+  if (std::isfinite(err)) latest_error_m_.store(err, std::memory_order_relaxed);
+  frame_ms_.push_back(r.update_ms);
+  dopt_last_ = r.d_optimality;
+  WriteEstimatorCsvRow(csv_.get(), r, err, nees);
 }
 
 // Ground truth at t_ns: position linear, attitude slerped between the IMU
@@ -173,7 +170,7 @@ std::optional<Eigen::Isometry3d> EstimatorRun::TruePoseAt(std::int64_t t_ns) con
   return std::nullopt;
 }
 
-void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
+void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r, const estimator::Ekf& filter) {
   // The report's frame is the pending one of its camera with its stamp;
   // the truth is taken at the frame's true exposure.
   const int c = IndexOf(r.camera);
@@ -183,7 +180,7 @@ void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
     if (T_W_B && !f->depth_m.empty()) {
       const Eigen::Isometry3d T_W_C = *T_W_B * T_B_C_[static_cast<std::size_t>(c)];
       for (const LandmarkTruthRow& row :
-           landmark_truth_.Observe(r.odometry.t_ns, c, T_W_C, f->depth_m, ekf_.state(), ekf_.covariance())) {
+           landmark_truth_.Observe(r.odometry.t_ns, c, T_W_C, f->depth_m, filter.state(), filter.covariance())) {
         std::fprintf(landmarks_.get(), "%lld,%s,%ld,%.6g,%.6g,%.6g,%.3f,%.3f,%.3f,%.3f\n", static_cast<long long>(row.t_ns),
                      NameOf(r.camera), row.id, row.rho, row.sigma_rho, row.true_rho, row.uv.x(), row.uv.y(),
                      row.uv_true.x(), row.uv_true.y());
@@ -197,36 +194,39 @@ void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r) {
 }
 
 EstimateSnapshot EstimatorRun::Snapshot() const {
+  const estimator::Ekf& ekf = session_.filter();
   EstimateSnapshot s;
-  s.initialized = ekf_.initialized();
+  s.initialized = ekf.initialized();
   if (!s.initialized) return s;
-  s.odometry = ekf_.Estimate();
-  s.tracked_landmarks = ekf_.tracked_last();
-  s.position_sigma_m = ekf_.position_sigma_m();
-  s.resets = ekf_.resets();
+  s.odometry = ekf.Estimate();
+  s.tracked_landmarks = ekf.tracked_last();
+  s.position_sigma_m = ekf.position_sigma_m();
+  s.resets = ekf.resets();
   return s;
 }
 
 EstimatorMetrics EstimatorRun::Finish() {
+  const estimator::Ekf& ekf = session_.filter();
+  const double cpu_ms = session_.cpu_ms();
   EstimatorMetrics m;
-  if (ekf_.initialized()) {
-    m.final_position_error_m = (ekf_.Estimate().p_W_B - last_truth_.p_W_B).norm();
+  if (ekf.initialized()) {
+    m.final_position_error_m = (ekf.Estimate().p_W_B - last_truth_.p_W_B).norm();
   }
   m.distance_m = distance_m_;
   m.drift_percent = distance_m_ > 0 ? 100.0 * m.final_position_error_m / distance_m_ : 0.0;
   m.ate_rmse_m = AbsoluteTrajectoryError(truth_, estimate_);
   m.nees_position_mean = nees_count_ ? nees_sum_ / nees_count_ : 0.0;
-  m.features_inserted_visible = ekf_.inserted_total(0);
-  m.features_inserted_thermal = ekf_.inserted_total(1);
+  m.features_inserted_visible = ekf.inserted_total(0);
+  m.features_inserted_thermal = ekf.inserted_total(1);
   m.features_inserted = m.features_inserted_visible + m.features_inserted_thermal;
   m.dopt_final = dopt_last_;
-  m.track_length_median = Statistics(WriteTracksCsv(folder_ / "tracks.csv", ekf_.TrackRecords())).median;
-  m.estimator_cpu_fraction = run_s_ > 0 ? 1e-3 * cpu_ms_ / run_s_ : 0.0;
-  m.estimator_cpu_s = 1e-3 * cpu_ms_;
+  m.track_length_median = Statistics(WriteTracksCsv(folder_ / "tracks.csv", ekf.TrackRecords())).median;
+  m.estimator_cpu_fraction = run_s_ > 0 ? 1e-3 * cpu_ms / run_s_ : 0.0;
+  m.estimator_cpu_s = 1e-3 * cpu_ms;
   m.estimator_ms_p99 = Quantile(frame_ms_, 0.99);
-  m.diverged = ekf_.diverged();
-  m.resets = ekf_.resets();
-  const auto& cams = ekf_.state().cameras;
+  m.diverged = ekf.diverged();
+  m.resets = ekf.resets();
+  const auto& cams = ekf.state().cameras;
   m.time_offset_error_ms_visible = 1e3 * (cams[0].time_offset_s - time_offsets_s_[0]);
   m.time_offset_error_ms_thermal = 1e3 * (cams[1].time_offset_s - time_offsets_s_[1]);
   m.extrinsic_rotation_error_deg_visible = RotationBetweenDeg(cams[0].q_B_C.toRotationMatrix(), T_B_C_[0].rotation());

@@ -19,7 +19,7 @@
 #include <optional>
 #include <vector>
 
-#include "estimator/ekf.h"
+#include "estimator/filter_session.h"
 #include "scenarios/estimate_feed.h"
 #include "scenarios/estimator_files.h"
 #include "scenarios/flight_loop.h"
@@ -65,7 +65,10 @@ struct EstimatorMetrics {
   nlohmann::ordered_json ToJson() const;
 };
 
-class EstimatorRun {
+/// The flight's host of the filter session: it hands the session the
+/// simulator's samples and frames (a frame when the filter is about to need
+/// it) and is the session's sink for the run files and the truth scores.
+class EstimatorRun : private estimator::SessionSink {
  public:
   /// Starts the filter with the take-off pose `start` (the world frame).
   EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder);
@@ -86,16 +89,19 @@ class EstimatorRun {
   /// (NaN before the first); safe to read from another thread.
   double latest_error_m() const { return latest_error_m_.load(std::memory_order_relaxed); }
   /// The entropy mask of the camera's latest processed frame (empty before it).
-  cv::Mat MaskImage(CameraId camera) const { return ekf_.MaskImage(camera); }
+  cv::Mat MaskImage(CameraId camera) const { return session_.filter().MaskImage(camera); }
   EstimatorMetrics Finish();
 
  private:
-  void Consume(const std::vector<estimator::FrameReport>& reports);
-  void ScoreLandmarks(const estimator::FrameReport& report);
+  // The session's sink.
+  void OnEstimate(const Odometry& estimate, const estimator::Ekf& filter) override;
+  void OnEvent(const estimator::FilterEvent& event) override;
+  void OnReport(const estimator::FrameReport& report, const estimator::Ekf& filter) override;
+  void ScoreLandmarks(const estimator::FrameReport& report, const estimator::Ekf& filter);
   /// The true body pose at t_ns, between the IMU ticks around it.
   std::optional<Eigen::Isometry3d> TruePoseAt(std::int64_t t_ns) const;
 
-  estimator::Ekf ekf_;
+  estimator::FilterSession session_;
   File tum_;
   File csv_;
   File log_;
@@ -105,7 +111,6 @@ class EstimatorRun {
   std::vector<double> frame_ms_;
   double nees_sum_{0.0};
   int nees_count_{0};
-  double cpu_ms_{0.0};
   std::optional<std::int64_t> first_estimate_ns_;
   double run_s_{0.0};  // simulated time the filter has run
   double distance_m_{0.0};

@@ -10,7 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "controller/attitude_controller.h"
-#include "estimator/ekf.h"
+#include "estimator/filter_session.h"
 #include "models/config.h"
 #include "scenarios/estimator_files.h"
 #include "scenarios/trajectory_metrics.h"
@@ -144,12 +144,142 @@ ReplayParams LoadReplayParams(const std::string& settings_file, const std::vecto
   return p;
 }
 
+namespace {
+
+// The replay's sink: the run files, the sample frames and what metrics.json
+// says of the run as it goes.
+class ReplayFiles : public estimator::SessionSink {
+ public:
+  ReplayFiles(const fs::path& folder, const std::vector<drivers::GroundTruthSample>& gt, std::int64_t t0_ns,
+              const estimator::PatchParams& patch)
+      : gt_(gt),
+        tum_(OpenForWriting(folder / "estimate.tum")),
+        csv_(OpenForWriting(folder / "estimator.csv")),
+        log_(OpenForWriting(folder / "estimator.log")),
+        sampler_(folder / "frames", t0_ns, patch.size << patch.last_level) {
+    WriteTumHeader(tum_.get());
+    WriteEstimatorCsvHeader(csv_.get());
+    for (const auto& s : gt) truth.push_back({ToSeconds(s.state.t_ns), s.state.p_W_B, s.state.q_W_B});
+  }
+
+  void OnMessage(const SensorMessage& message, const estimator::Ekf& ekf) override {
+    if (const Image* im = std::get_if<Image>(&message)) {
+      ++frames[static_cast<std::size_t>(IndexOf(im->camera))];
+      if (ekf.initialized()) sampler_.Offer(*im);
+    }
+  }
+  void OnEstimate(const Odometry& o, const estimator::Ekf&) override {
+    WriteTumRow(tum_.get(), o.t_ns, o.p_W_B, o.q_W_B);
+    estimate.push_back({ToSeconds(o.t_ns), o.p_W_B, o.q_W_B});
+    if (const auto g = TruthAt(gt_, o.t_ns)) {
+      max_error = std::max(max_error, (o.p_W_B - g->state.p_W_B).norm());
+      if (estimate.size() == 1) gravity_error_deg = TiltBetweenDeg(o.q_W_B, g->state.q_W_B);
+    }
+  }
+  void OnEvent(const estimator::FilterEvent& e) override {
+    std::fprintf(log_.get(), "%.6f %s\n", ToSeconds(e.t_ns), e.text.c_str());
+  }
+  void OnReport(const estimator::FrameReport& r, const estimator::Ekf& ekf) override {
+    double err = NAN, nees = NAN;
+    if (const auto g = TruthAt(gt_, r.odometry.t_ns)) {
+      err = (r.odometry.p_W_B - g->state.p_W_B).norm();
+      nees = PositionNees(r.odometry.p_W_B, g->state.p_W_B, r.odometry.pose_covariance.topLeftCorner<3, 3>());
+      if (std::isfinite(nees)) {
+        nees_sum += nees;
+        ++nees_count;
+      }
+    }
+    update_ms.push_back(r.update_ms);
+    WriteEstimatorCsvRow(csv_.get(), r, err, nees);
+    sampler_.Report(r, ekf.MaskImage(r.camera));
+  }
+
+  // What metrics.json is made of.
+  Trajectory estimate, truth;
+  std::array<int, kCameraCount> frames{};
+  std::vector<double> update_ms;
+  double max_error{0.0}, gravity_error_deg{NAN}, nees_sum{0.0};
+  int nees_count{0};
+
+ private:
+  const std::vector<drivers::GroundTruthSample>& gt_;
+  File tum_, csv_, log_;
+  FrameSampler sampler_;
+};
+
+// metrics.json of a replay (replay.h lists the keys).
+nlohmann::ordered_json ReplayMetrics(const ReplayFiles& run, const estimator::Ekf& ekf,
+                                     drivers::SensorSource& dataset, const std::string& source, std::int64_t t0_ns) {
+  const auto& gt = dataset.ground_truth();
+  const Trajectory& estimate = run.estimate;
+  nlohmann::ordered_json m;
+  auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  m["source"] = source;
+  m["start_stamp_ns"] = t0_ns;  // the data's first message: reset_events' t and the frames' names count from it
+  m["status"] = ekf.initialized() ? "ok" : "not_initialized";
+  m["cameras"] = {{"visible", dataset.camera_origin(CameraId::kVisible)},
+                  {"thermal", dataset.camera_origin(CameraId::kThermal)}};
+  m["frames_visible"] = run.frames[0];
+  m["frames_thermal"] = run.frames[1];
+  m["ground_truth"] = !gt.empty();
+  double final_error = NAN, distance = 0.0, gyro_bias_error = NAN, ate = NAN;
+  if (ekf.initialized() && !gt.empty() && !estimate.empty()) {
+    const Odometry o = ekf.Estimate();
+    if (const auto g = TruthAt(gt, o.t_ns)) {
+      final_error = (o.p_W_B - g->state.p_W_B).norm();
+      if (g->biases_known) gyro_bias_error = (ekf.state().b_g - g->gyro_bias).norm();
+    }
+    for (std::size_t k = 1; k < gt.size(); ++k)
+      if (gt[k].state.t_ns >= ToNanoseconds(estimate.front().t_s) && gt[k].state.t_ns <= o.t_ns)
+        distance += (gt[k].state.p_W_B - gt[k - 1].state.p_W_B).norm();
+    ate = AbsoluteTrajectoryError(run.truth, estimate);
+  }
+  m["final_position_error_m"] = number(final_error);
+  m["max_position_error_m"] = gt.empty() ? nlohmann::ordered_json() : number(run.max_error);
+  m["ate_rmse_m"] = number(ate);
+  m["distance_m"] = gt.empty() ? nlohmann::ordered_json() : number(distance);
+  m["drift_percent"] = distance >= 1.0 ? number(100.0 * final_error / distance) : nlohmann::ordered_json();
+  m["nees_position_mean"] = run.nees_count ? number(run.nees_sum / run.nees_count) : nlohmann::ordered_json();
+  m["gravity_error_deg"] = number(run.gravity_error_deg);
+  m["gyro_bias_error_rad_s"] = number(gyro_bias_error);
+  const std::vector<double>& update_ms = run.update_ms;
+  double ms = 0.0;
+  for (double v : update_ms) ms += v;
+  m["estimator_ms_per_frame_mean"] = update_ms.empty() ? nlohmann::ordered_json() : number(ms / update_ms.size());
+  m["estimator_ms_p99"] = update_ms.empty() ? nlohmann::ordered_json() : number(Quantile(update_ms, 0.99));
+  // The final online offset and its σ, of a camera that delivered frames.
+  for (int c = 0; c < kCameraCount; ++c) {
+    const int k = estimator::TimeOffsetIndex(c);
+    const bool seen = ekf.initialized() && run.frames[static_cast<std::size_t>(c)] > 0;
+    const std::string name = NameOf(kCameraIds[static_cast<std::size_t>(c)]);
+    m["time_offset_ms_" + name] =
+        seen ? number(1e3 * ekf.state().cameras[static_cast<std::size_t>(c)].time_offset_s) : nlohmann::ordered_json();
+    m["time_offset_sigma_ms_" + name] = seen ? number(1e3 * std::sqrt(ekf.covariance()(k, k))) : nlohmann::ordered_json();
+  }
+  m["frames_skipped_late"] = ekf.skipped_late();
+  m["features_inserted"] = ekf.inserted_total(0) + ekf.inserted_total(1);
+  m["diverged"] = ekf.diverged();
+  m["resets"] = ekf.resets();
+  nlohmann::ordered_json resets = nlohmann::ordered_json::array();
+  for (const estimator::ResetEvent& r : ekf.reset_events())
+    resets.push_back({{"t", ToSeconds(r.t_ns - t0_ns)}, {"cause", r.cause}});
+  m["reset_events"] = resets;
+  m["reinitializations"] = ekf.reinitializations();
+  m["path"] = PathJson(estimate);
+  m["imu_noise_calibration"] = ImuNoiseJson(dataset.calibration().imu);
+  m["imu_noise_at_rest"] = {{"accelerometer_noise_density", ekf.rest_noise().accel_m_s2_rthz},
+                            {"gyroscope_noise_density", ekf.rest_noise().gyro_rad_s_rthz}};
+  m["imu_noise_used"] = ImuNoiseJson(ekf.imu_noise());
+  return m;
+}
+
+}  // namespace
+
 nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::string& source,
                                  const ReplayParams& params, const std::string& out_dir) {
   StagedFolder folder(out_dir, "--out");
   const fs::path& partial = folder.dir();
   const auto& gt = dataset.ground_truth();
-  const drivers::SensorCalibration& calib = dataset.calibration();
 
   // The world frame: the truth's, the filter starting at the truth's
   // position and yaw at the first replayed message (a simulated flight's
@@ -164,130 +294,22 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     start_p = g0->state.p_W_B;
     start_yaw = controller::YawOf(g0->state.q_W_B);
   }
-  const estimator::EstimatorParams& e = params.estimator;
-  estimator::Ekf ekf(e.ekf, calib.rig, calib.imu, e.entropy_mask, e.corners, start_p, start_yaw);
-
+  // After a divergence reset, the in-motion re-initialisation a flight's
+  // safety monitor asks for: the data go on moving.
+  estimator::SessionOptions options;
+  options.reinitialize_after_reset = true;
+  estimator::FilterSession session(params.estimator, dataset.calibration().rig, dataset.calibration().imu, start_p,
+                                   start_yaw, options);
   nlohmann::ordered_json m;
   {
-    {
-      ReplayParams written = params;
-      WriteText(partial / "config.yaml", YAML::Dump(ConfigWriter::Write(written)) + "\n");
-    }
-    File tum = OpenForWriting(partial / "estimate.tum"), csv = OpenForWriting(partial / "estimator.csv"),
-         log = OpenForWriting(partial / "estimator.log");
-    WriteTumHeader(tum.get());
-    WriteEstimatorCsvHeader(csv.get());
-    Trajectory estimate, truth;
-    for (const auto& s : gt) truth.push_back({ToSeconds(s.state.t_ns), s.state.p_W_B, s.state.q_W_B});
-    std::array<int, kCameraCount> frames{};
-    std::vector<double> update_ms;
-    double max_error = 0.0, gravity_error_deg = NAN, nees_sum = 0.0;
-    int nees_count = 0;
-    bool was_initialized = false;
+    ReplayParams written = params;
+    WriteText(partial / "config.yaml", YAML::Dump(ConfigWriter::Write(written)) + "\n");
     const std::int64_t t0_ns = StampOf(*first);
-    const estimator::PatchParams& patch = e.ekf.patch;
-    FrameSampler sampler(partial / "frames", t0_ns, patch.size << patch.last_level);
-    int resets_seen = 0;
-    for (std::optional<SensorMessage> msg = std::move(first); msg; msg = dataset.Next()) {
-      if (const ImuSample* s = std::get_if<ImuSample>(&*msg)) {
-        // After a divergence reset, the in-motion re-initialisation a
-        // flight's safety monitor asks for (Ekf::ReinitializeInAir): the
-        // data go on moving.
-        if (ekf.resets() > resets_seen) {
-          resets_seen = ekf.resets();
-          ekf.ReinitializeInAir(s->t_ns);
-        }
-        ekf.AddImu(*s);
-        if (ekf.initialized()) {
-          const Odometry o = ekf.Estimate();
-          WriteTumRow(tum.get(), o.t_ns, o.p_W_B, o.q_W_B);
-          estimate.push_back({ToSeconds(o.t_ns), o.p_W_B, o.q_W_B});
-          if (const auto g = TruthAt(gt, o.t_ns)) {
-            max_error = std::max(max_error, (o.p_W_B - g->state.p_W_B).norm());
-            if (!was_initialized) gravity_error_deg = TiltBetweenDeg(o.q_W_B, g->state.q_W_B);
-          }
-          was_initialized = true;
-        }
-      } else {
-        const Image& im = std::get<Image>(*msg);
-        ++frames[static_cast<std::size_t>(IndexOf(im.camera))];
-        if (ekf.initialized()) sampler.Offer(im);
-        ekf.AddImage(im);
-      }
-      for (const auto& ev : ekf.TakeEvents()) std::fprintf(log.get(), "%.6f %s\n", ToSeconds(ev.t_ns), ev.text.c_str());
-      for (const estimator::FrameReport& r : ekf.TakeReports()) {
-        double err = NAN, nees = NAN;
-        if (const auto g = TruthAt(gt, r.odometry.t_ns)) {
-          err = (r.odometry.p_W_B - g->state.p_W_B).norm();
-          nees = PositionNees(r.odometry.p_W_B, g->state.p_W_B, r.odometry.pose_covariance.topLeftCorner<3, 3>());
-          if (std::isfinite(nees)) {
-            nees_sum += nees;
-            ++nees_count;
-          }
-        }
-        update_ms.push_back(r.update_ms);
-        WriteEstimatorCsvRow(csv.get(), r, err, nees);
-        sampler.Report(r, ekf.MaskImage(r.camera));
-      }
-    }
-    WriteTracksCsv(partial / "tracks.csv", ekf.TrackRecords());
-
-    auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
-    m["source"] = source;
-    m["start_stamp_ns"] = t0_ns;  // the data's first message: reset_events' t and the frames' names count from it
-    m["status"] = ekf.initialized() ? "ok" : "not_initialized";
-    m["cameras"] = {{"visible", dataset.camera_origin(CameraId::kVisible)},
-                    {"thermal", dataset.camera_origin(CameraId::kThermal)}};
-    m["frames_visible"] = frames[0];
-    m["frames_thermal"] = frames[1];
-    m["ground_truth"] = !gt.empty();
-    double final_error = NAN, distance = 0.0, gyro_bias_error = NAN, ate = NAN;
-    if (ekf.initialized() && !gt.empty() && !estimate.empty()) {
-      const Odometry o = ekf.Estimate();
-      if (const auto g = TruthAt(gt, o.t_ns)) {
-        final_error = (o.p_W_B - g->state.p_W_B).norm();
-        if (g->biases_known) gyro_bias_error = (ekf.state().b_g - g->gyro_bias).norm();
-      }
-      for (std::size_t k = 1; k < gt.size(); ++k)
-        if (gt[k].state.t_ns >= ToNanoseconds(estimate.front().t_s) && gt[k].state.t_ns <= o.t_ns)
-          distance += (gt[k].state.p_W_B - gt[k - 1].state.p_W_B).norm();
-      ate = AbsoluteTrajectoryError(truth, estimate);
-    }
-    m["final_position_error_m"] = number(final_error);
-    m["max_position_error_m"] = gt.empty() ? nlohmann::ordered_json() : number(max_error);
-    m["ate_rmse_m"] = number(ate);
-    m["distance_m"] = gt.empty() ? nlohmann::ordered_json() : number(distance);
-    m["drift_percent"] = distance >= 1.0 ? number(100.0 * final_error / distance) : nlohmann::ordered_json();
-    m["nees_position_mean"] = nees_count ? number(nees_sum / nees_count) : nlohmann::ordered_json();
-    m["gravity_error_deg"] = number(gravity_error_deg);
-    m["gyro_bias_error_rad_s"] = number(gyro_bias_error);
-    double ms = 0.0;
-    for (double v : update_ms) ms += v;
-    m["estimator_ms_per_frame_mean"] = update_ms.empty() ? nlohmann::ordered_json() : number(ms / update_ms.size());
-    m["estimator_ms_p99"] = update_ms.empty() ? nlohmann::ordered_json() : number(Quantile(update_ms, 0.99));
-    // The final online offset and its σ, of a camera that delivered frames.
-    for (int c = 0; c < kCameraCount; ++c) {
-      const int k = estimator::TimeOffsetIndex(c);
-      const bool seen = ekf.initialized() && frames[static_cast<std::size_t>(c)] > 0;
-      const std::string name = NameOf(kCameraIds[static_cast<std::size_t>(c)]);
-      m["time_offset_ms_" + name] =
-          seen ? number(1e3 * ekf.state().cameras[static_cast<std::size_t>(c)].time_offset_s) : nlohmann::ordered_json();
-      m["time_offset_sigma_ms_" + name] = seen ? number(1e3 * std::sqrt(ekf.covariance()(k, k))) : nlohmann::ordered_json();
-    }
-    m["frames_skipped_late"] = ekf.skipped_late();
-    m["features_inserted"] = ekf.inserted_total(0) + ekf.inserted_total(1);
-    m["diverged"] = ekf.diverged();
-    m["resets"] = ekf.resets();
-    nlohmann::ordered_json resets = nlohmann::ordered_json::array();
-    for (const estimator::ResetEvent& r : ekf.reset_events())
-      resets.push_back({{"t", ToSeconds(r.t_ns - t0_ns)}, {"cause", r.cause}});
-    m["reset_events"] = resets;
-    m["reinitializations"] = ekf.reinitializations();
-    m["path"] = PathJson(estimate);
-    m["imu_noise_calibration"] = ImuNoiseJson(calib.imu);
-    m["imu_noise_at_rest"] = {{"accelerometer_noise_density", ekf.rest_noise().accel_m_s2_rthz},
-                              {"gyroscope_noise_density", ekf.rest_noise().gyro_rad_s_rthz}};
-    m["imu_noise_used"] = ImuNoiseJson(ekf.imu_noise());
+    ReplayFiles run(partial, gt, t0_ns, params.estimator.ekf.patch);
+    session.AddSink(&run);
+    for (std::optional<SensorMessage> msg = std::move(first); msg; msg = dataset.Next()) session.Push(std::move(*msg));
+    WriteTracksCsv(partial / "tracks.csv", session.filter().TrackRecords());
+    m = ReplayMetrics(run, session.filter(), dataset, source, t0_ns);
     WriteText(partial / "metrics.json", m.dump(2) + "\n");
   }
   folder.Commit();
