@@ -149,10 +149,14 @@ YAML::Node ConfigReader::Child(const char* key) {
 }
 
 std::string ConfigReader::Where(const YAML::Node& node, const std::string& full) const {
-  // A key set on the command line, or inside a value set there.
+  // A key set on the command line, or inside a value set there, or a
+  // section that only an override's dotted key made (a mistyped one).
+  const bool in_file = !node.Mark().is_null();
   for (const auto& [o, origin] : doc_.overridden)
-    if (full == o || full.rfind(o + ".", 0) == 0 || full.rfind(o + "[", 0) == 0) return origin + ": " + full;
-  const int line = node.Mark().is_null() ? 0 : node.Mark().line + 1;
+    if (full == o || full.rfind(o + ".", 0) == 0 || full.rfind(o + "[", 0) == 0 ||
+        (!in_file && o.rfind(full + ".", 0) == 0))
+      return origin + ": " + full;
+  const int line = in_file ? node.Mark().line + 1 : 0;
   return doc_.file + ":" + std::to_string(line) + ": " + full;
 }
 

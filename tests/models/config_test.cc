@@ -91,6 +91,9 @@ TEST(ConfigOverride, SetsNestedKeysAndIsReportedAsSet) {
   ConfigDocument bad = Doc("count: 1\n");
   ApplyOverride(bad, "inner.gian=4");
   EXPECT_EQ(ReadError(bad).substr(0, 40), "--set inner.gian: inner.gian: unknown ke");
+  ConfigDocument typo = Doc("count: 1\n");  // a mistyped section: the --set made it, not the file
+  ApplyOverride(typo, "innr.gain=4");
+  EXPECT_EQ(ReadError(typo).substr(0, 36), "--set innr.gain: innr: unknown key (");
   EXPECT_THROW(ApplyOverride(bad, "novalue"), ConfigError);
   EXPECT_THROW(ApplyOverride(bad, "count.x=1"), ConfigError);  // count is not a map
 }
@@ -114,6 +117,10 @@ TEST(ConfigOverride, ASetFileAppliesItsKeysInOrderAndNamesItsLines) {
   ConfigDocument d2 = Doc("count: 1\n");
   ApplyOverrides(d2, {"@" + bad});
   EXPECT_EQ(ReadError(d2).rfind(bad + ":2: inner.gian: unknown key", 0), 0u) << ReadError(d2);
+  std::ofstream(bad) << "count: 2\ninnr.gain: 4\n";
+  ConfigDocument typo = Doc("count: 1\n");
+  ApplyOverrides(typo, {"@" + bad});
+  EXPECT_EQ(ReadError(typo).rfind(bad + ":2: innr: unknown key", 0), 0u) << ReadError(typo);
   ConfigDocument d3 = Doc("count: 1\n");
   std::ofstream(bad) << "count: 20\n";
   ApplyOverrides(d3, {"@" + bad});
