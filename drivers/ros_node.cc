@@ -307,10 +307,9 @@ class Node : private estimator::SessionSink {
     using controller::SafetyMode;
     const double dt = last_tick_ns_ > 0 ? ToSeconds(t - last_tick_ns_) : 1.0 / params_.control.rate_hz;
     last_tick_ns_ = t;
-    const estimator::Ekf& ekf = session_->filter();
-    const bool up = ekf.initialized();
-    const controller::FilterHealth health{t, up, up ? ekf.tracked_last() : 0, up ? ekf.position_sigma_m() : 0.0,
-                                          ekf.resets()};
+    const EstimateSnapshot seen = session_->Snapshot();
+    const bool up = seen.initialized;
+    const controller::FilterHealth health{t, up, seen.tracked_landmarks, seen.position_sigma_m, seen.resets};
     const SafetyMode before = monitor_.mode();
     const controller::SafetyMonitor::Decision d = monitor_.Update(health);
     for (const controller::SafetyEvent& ev : monitor_.TakeEvents())
@@ -320,7 +319,7 @@ class Node : private estimator::SessionSink {
     if (++tick_count_ % std::max(1, static_cast<int>(params_.control.rate_hz / 10.0)) == 0) PublishHealth(health);
     if (!up) return;  // no command before the filter is up
 
-    const VehicleState state = ekf.Estimate().State();
+    const VehicleState state = session_->filter().Estimate().State();  // after a re-initialisation
     if (before == SafetyMode::kNominal && d.mode != SafetyMode::kNominal) hold_z_m_ = state.p_W_B.z();
     if (before != SafetyMode::kLanding && d.mode == SafetyMode::kLanding) landing_start_ns_ = t;
     if (!goal_) goal_ = std::make_unique<HoverAt>(state.p_W_B, controller::YawOf(state.q_W_B));

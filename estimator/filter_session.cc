@@ -34,6 +34,17 @@ void FilterSession::Reinitialize(std::int64_t t_ns) {
   Dispatch();
 }
 
+EstimateSnapshot FilterSession::Snapshot() const {
+  EstimateSnapshot s;
+  s.initialized = ekf_.initialized();
+  if (!s.initialized) return s;
+  s.odometry = ekf_.Estimate();
+  s.tracked_landmarks = ekf_.tracked_last();
+  s.position_sigma_m = ekf_.position_sigma_m();
+  s.resets = ekf_.resets();
+  return s;
+}
+
 std::int64_t FilterSession::ImageDueNs(CameraId camera, std::int64_t stamp_ns) const {
   return stamp_ns - ToNanoseconds(ekf_.state().cameras[static_cast<std::size_t>(IndexOf(camera))].time_offset_s) +
          ToNanoseconds(ekf_.CoreLagS());

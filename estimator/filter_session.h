@@ -77,6 +77,8 @@ class FilterSession {
   /// form it until then (the simulator's lazy frames).
   std::int64_t ImageDueNs(CameraId camera, std::int64_t stamp_ns) const;
 
+  /// The estimate and the health a safety monitor watches, now.
+  EstimateSnapshot Snapshot() const;
   const Ekf& filter() const { return ekf_; }
   /// The filter's CPU time so far (its thread's), ms.
   double cpu_ms() const { return cpu_ms_; }

@@ -53,6 +53,16 @@ struct Odometry {
   VehicleState State() const { return {t_ns, p_W_B, q_W_B, v_W, omega_B}; }
 };
 
+/// The filter at an IMU sample: its odometry (at IMU rate) and what a safety
+/// monitor watches.
+struct EstimateSnapshot {
+  bool initialized{false};
+  Odometry odometry;
+  int tracked_landmarks{0};      // updated by the latest frame of each camera
+  double position_sigma_m{0.0};  // √ of the largest position variance
+  int resets{0};                 // divergence resets so far
+};
+
 /// The DJI Matrice 100 autopilot's command interface (SDK mode 14): roll and
 /// pitch angles (ZYX Euler, rad), yaw rate about W's z (rad/s) and collective
 /// thrust (N).

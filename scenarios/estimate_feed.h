@@ -20,16 +20,6 @@
 
 namespace murk {
 
-/// The filter at a step: its odometry (at IMU rate) and what a safety
-/// monitor watches.
-struct EstimateSnapshot {
-  bool initialized{false};
-  Odometry odometry;
-  int tracked_landmarks{0};      // updated by the latest frame of each camera
-  double position_sigma_m{0.0};  // √ of the largest position variance
-  int resets{0};                 // divergence resets so far
-};
-
 class EstimateFeed {
  public:
   /// The consumer: `step` (0, 1, …, in order) has been consumed, with the

@@ -193,18 +193,6 @@ void EstimatorRun::ScoreLandmarks(const estimator::FrameReport& r, const estimat
   }
 }
 
-EstimateSnapshot EstimatorRun::Snapshot() const {
-  const estimator::Ekf& ekf = session_.filter();
-  EstimateSnapshot s;
-  s.initialized = ekf.initialized();
-  if (!s.initialized) return s;
-  s.odometry = ekf.Estimate();
-  s.tracked_landmarks = ekf.tracked_last();
-  s.position_sigma_m = ekf.position_sigma_m();
-  s.resets = ekf.resets();
-  return s;
-}
-
 EstimatorMetrics EstimatorRun::Finish() {
   const estimator::Ekf& ekf = session_.filter();
   const double cpu_ms = session_.cpu_ms();

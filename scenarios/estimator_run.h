@@ -84,7 +84,7 @@ class EstimatorRun : private estimator::SessionSink {
   /// The frames still waiting for the filter, awaited (at the run's end).
   std::vector<sim::CameraFrame> Drain();
   /// The filter now, for the controller and the safety monitor.
-  EstimateSnapshot Snapshot() const;
+  EstimateSnapshot Snapshot() const { return session_.Snapshot(); }
   /// The position error of the latest processed frame against the truth, m
   /// (NaN before the first); safe to read from another thread.
   double latest_error_m() const { return latest_error_m_.load(std::memory_order_relaxed); }

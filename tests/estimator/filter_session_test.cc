@@ -96,6 +96,7 @@ TEST(FilterSession, FeedsTheFilterAsADirectCallerWould) {
     direct_reports += static_cast<int>(direct.TakeReports().size());
   }
   FilterSession session(p, Rig(), ImuNoiseParams{}, Eigen::Vector3d(1, 2, 0), 0.3);
+  EXPECT_FALSE(session.Snapshot().initialized);
   Trace trace;
   session.AddSink(&trace);
   for (const SensorMessage& m : stream) session.Push(m);
@@ -106,6 +107,12 @@ TEST(FilterSession, FeedsTheFilterAsADirectCallerWould) {
   EXPECT_EQ(trace.last.p_W_B, direct.Estimate().p_W_B);  // bit for bit
   EXPECT_EQ(session.filter().state().b_g, direct.state().b_g);
   EXPECT_GT(session.cpu_ms(), 0.0);
+  const EstimateSnapshot seen = session.Snapshot();
+  EXPECT_TRUE(seen.initialized);
+  EXPECT_EQ(seen.odometry.p_W_B, direct.Estimate().p_W_B);
+  EXPECT_EQ(seen.tracked_landmarks, direct.tracked_last());
+  EXPECT_EQ(seen.position_sigma_m, direct.position_sigma_m());
+  EXPECT_EQ(seen.resets, direct.resets());
   // Each IMU sample after the start: the message, then the estimate, the
   // sample, and what it brought (events, reports) before the next message.
   int samples = 0;
