@@ -8,7 +8,8 @@
 //   murk calibrate imu-noise DATASET … (tools/calibrate/imu_noise_command.h)
 //   murk fidelity A B … (tools/fidelity/fidelity_command.h)
 //
-// Exit codes: 0 success, 1 the run failed (metrics.json says why), 2 bad input.
+// Exit codes: 0 success, 1 the run failed (metrics.json says why), 2 bad
+// input (3: tools/murk could not install or build).
 #include <malloc.h>
 #include <unistd.h>
 
@@ -45,29 +46,96 @@
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: murk run SCENARIO [--out DIR] [--seed N | --seeds 1-5] [--set key=value]... [--set-file FILE]...\n"
-    "                [--threads N] [--check] [--record euroc|bag]\n"
-    "       murk trials SCENARIO --seeds 1-10 [--compare KEY=A,B]... [--set key=value]... [--jobs N] [--out DIR]\n"
-    "       murk sweep SCENARIO --grid KEY=V1,V2,... --seeds 1-5 [--jobs N | --scheduler tcp://HOST:PORT] [--out DIR]\n"
-    "       murk tune SCENARIO --space FILE --objective METRIC[:median|p90] --trials N --seeds 1-5 [--storage URL]\n"
-    "       (trials, sweep, tune and bench sweep are drivers of tools/murk around this program: docs/scale.md)\n"
-    "       murk render SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
-    "       murk mask SCENARIO --time T --out DIR [--seed N] [--set key=value]...\n"
-    "       murk bench physics|control|render|mask|loop|sweep [--scenario FILE] [--json FILE] [--threads N]\n"
-    "       murk bench calibrate [--dataset DIR] [--camera camN] [--target FILE] [--json FILE]\n"
-    "       murk replay DATASET|BAG [--calib RIG.yaml] [--out DIR] [--set estimator.key=value]...\n"
-    "       murk eval --gt FILE --est FILE [--align none|posyaw|se3|sim3] [--delta D] [--delta-unit m|f]\n"
-    "                 [--max-diff S] [--json FILE] [--plot FILE.png]\n"
-    "       murk identify [--vehicle FILE] [--amplitude RAD]\n"
-    "       murk calibrate intrinsics DATASET --camera camN --target FILE [--model radtan|equidistant]\n"
-    "                 [--out DIR] [--reference SENSOR.yaml]\n"
-    "       murk calibrate stereo DATASET --cameras cam0,cam1 --target FILE [--model radtan|equidistant]\n"
-    "                 [--out DIR] [--reference SENSOR0.yaml,SENSOR1.yaml]\n"
-    "       murk calibrate imu DATASET --camera camN --target FILE [--intrinsics calibration.json|sensor.yaml]\n"
-    "                 [--out DIR] [--reference SENSOR.yaml]\n"
-    "       murk calibrate imu-noise DATASET [--span T0:T1] [--out DIR]\n"
-    "       murk fidelity A B [--span-a T0:T1] [--span-b T0:T1] [--json FILE] [--out DIR]\n";
+// Every command: its name (a subcommand after a space), its usage lines
+// and what it does.  `murk CMD --help` prints CMD's entries; `murk
+// --help` all of them.
+struct CommandHelp {
+  const char* name;
+  const char* usage;
+  const char* what;
+};
+
+constexpr CommandHelp kCommands[] = {
+    {"run",
+     "murk run SCENARIO [--out DIR] [--seed N | --seeds 1-5] [--set key=value]... [--set-file FILE]...\n"
+     "         [--threads N] [--check] [--record euroc|bag]",
+     "Flies a scenario closed loop and writes a run folder with report.html (README: what a run writes).\n"
+     "--seeds flies one run per seed and writes seeds.json; --check validates the scenario and stops;\n"
+     "--record writes RUN/dataset/, the sensors as delivered."},
+    {"trials", "murk trials SCENARIO --seeds 1-10 [--compare KEY=A,B]... [--set key=value]... [--jobs N] [--out DIR]",
+     "The paper's experiment over seeds, settings compared pairwise (tools/trials.py; docs/evaluation.md)."},
+    {"sweep", "murk sweep SCENARIO --grid KEY=V1,V2,... --seeds 1-5 [--jobs N | --scheduler tcp://HOST:PORT] [--out DIR]",
+     "Flies every setting of a grid over seeds, locally or on a Dask cluster (tools/sweep.py; docs/scale.md)."},
+    {"tune", "murk tune SCENARIO --space FILE --objective METRIC[:median|p90] --trials N --seeds 1-5 [--storage URL]",
+     "Searches settings with Optuna; writes best.yaml and study.json (tools/tune.py; docs/scale.md)."},
+    {"render", "murk render SCENARIO --time T --out DIR [--seed N] [--set key=value]...",
+     "Both cameras' images at time T, and sheet.png."},
+    {"mask", "murk mask SCENARIO --time T --out DIR [--seed N] [--set key=value]...",
+     "The entropy mask and the corner candidates at time T."},
+    {"bench", "murk bench physics|control|render|mask|loop|sweep [--scenario FILE] [--json FILE] [--threads N]",
+     "Benchmarks: loop flies a whole scenario and prints the real-time factor and each part's CPU per\n"
+     "simulated second; sweep (tools/bench_sweep.py) the Dask engine's overhead (docs/performance.md)."},
+    {"bench calibrate", "murk bench calibrate [--dataset DIR] [--camera camN] [--target FILE] [--json FILE]",
+     "The AprilGrid detection per image and the calibration solve, on the real EuRoC images by default."},
+    {"replay", "murk replay DATASET|BAG [--calib RIG.yaml] [--out DIR] [--set estimator.key=value]...",
+     "The filter on recorded data (an EuRoC folder or a ROS1 bag): a run folder with report.html\n"
+     "(docs/hardware.md)."},
+    {"eval",
+     "murk eval --gt FILE --est FILE [--align none|posyaw|se3|sim3] [--delta D] [--delta-unit m|f]\n"
+     "          [--max-diff S] [--json FILE] [--plot FILE.png]",
+     "ATE and RPE of a TUM or EuRoC trajectory against ground truth, by evo's rules (docs/evaluation.md)."},
+    {"identify", "murk identify [--vehicle FILE] [--amplitude RAD]",
+     "The vehicle's attitude step response, identified for the MPC (docs/control.md)."},
+    {"calibrate intrinsics",
+     "murk calibrate intrinsics DATASET --camera camN --target FILE [--model radtan|equidistant]\n"
+     "          [--out DIR] [--reference SENSOR.yaml]",
+     "One camera's intrinsics from AprilGrid images (docs/calibration.md)."},
+    {"calibrate stereo",
+     "murk calibrate stereo DATASET --cameras cam0,cam1 --target FILE [--model radtan|equidistant]\n"
+     "          [--out DIR] [--reference SENSOR0.yaml,SENSOR1.yaml]",
+     "Two cameras' intrinsics and the transform between them (docs/calibration.md)."},
+    {"calibrate imu",
+     "murk calibrate imu DATASET --camera camN --target FILE [--intrinsics calibration.json|sensor.yaml]\n"
+     "          [--out DIR] [--reference SENSOR.yaml]",
+     "The camera-IMU transform and time offset (docs/calibration.md)."},
+    {"calibrate imu-noise", "murk calibrate imu-noise DATASET [--span T0:T1] [--out DIR]",
+     "Noise densities and random walks from a still recording (Allan deviation): a Kalibr imu.yaml."},
+    {"fidelity", "murk fidelity A B [--span-a T0:T1] [--span-b T0:T1] [--json FILE] [--out DIR]",
+     "Two datasets' sensors side by side: IMU spectra and image statistics (docs/sensors.md)."},
+};
+
+constexpr const char* kExitCodes =
+    "exit codes: 0 done, 1 the run failed (metrics.json says why), 2 bad input, 3 the launcher could not\n"
+    "install or build (tools/murk)\n";
+
+// The usage lines of every command, or of `command` and its subcommands
+// (with what each does, if `explain`); empty if there is no such command.
+std::string Usage(const std::string& command = "", bool explain = true) {
+  std::string out;
+  for (const CommandHelp& c : kCommands) {
+    const std::string name = c.name;
+    if (!command.empty() && name != command && name.rfind(command + " ", 0) != 0) continue;
+    out += std::string(out.empty() || (explain && !command.empty()) ? "usage: " : "       ") + c.usage + "\n";
+    if (!command.empty() && explain) out += std::string(c.what) + "\n\n";
+  }
+  if (out.empty()) return out;
+  if (!explain) return out;
+  if (command.empty()) out += "murk COMMAND --help says what COMMAND does.\n";
+  return out + kExitCodes;
+}
+
+// `murk … --help` or `-h`: the help of the command (and subcommand) named
+// before it.
+std::optional<std::string> HelpRequest(const std::vector<std::string>& args) {
+  const auto h = std::find_if(args.begin(), args.end(), [](const std::string& a) { return a == "--help" || a == "-h"; });
+  if (h == args.end()) return std::nullopt;
+  if (h == args.begin()) return Usage();
+  if (h - args.begin() >= 2) {
+    const std::string sub = Usage(args[0] + " " + args[1]);
+    if (!sub.empty()) return sub;
+  }
+  return Usage(args[0]);
+}
 
 struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -533,11 +601,17 @@ int main(int argc, char** argv) {
   // page-fault them in again (a third of the frame time under virtualisation).
   mallopt(M_MMAP_THRESHOLD, 256 << 20);
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
-  const std::vector<std::string> args(argv + 1, argv + argc);
+  std::vector<std::string> args(argv + 1, argv + argc);
   try {
-    if (args.empty() || args[0] == "help" || args[0] == "--help") {
-      std::fputs(kUsage, args.empty() ? stderr : stdout);
-      return args.empty() ? 2 : 0;
+    if (args.empty()) {
+      std::fputs(Usage().c_str(), stderr);
+      return 2;
+    }
+    if (args[0] == "help") args[0] = "--help";
+    if (const std::optional<std::string> help = HelpRequest(args)) {
+      if (help->empty()) throw UsageError("unknown command " + args[0]);
+      std::fputs(help->c_str(), stdout);
+      return 0;
     }
     if (args[0] == "run") return Run(args);
     if (args[0] == "bench") return Bench(args);
@@ -550,7 +624,8 @@ int main(int argc, char** argv) {
     if (args[0] == "fidelity") return Fidelity(args);
     throw UsageError("unknown command " + args[0]);
   } catch (const UsageError& e) {
-    std::fprintf(stderr, "murk: %s\n%s", e.what(), kUsage);
+    const std::string own = args.empty() ? "" : Usage(args[0], /*explain=*/false);
+    std::fprintf(stderr, "murk: %s\n%s", e.what(), own.empty() ? Usage().c_str() : own.c_str());
     return 2;
   } catch (const murk::ConfigError& e) {
     std::fprintf(stderr, "murk: %s\n", e.what());

@@ -41,6 +41,25 @@ printf '# an overlay\ncontrol.controller: lqr\n' > "$tmp/overlay.yaml"
 expect_bad bad_set_file "overlay.yaml:2: control.controller: invalid choice 'lqr'" "$head" --set-file "$tmp/overlay.yaml"
 expect_bad missing_set_file "--set-file $tmp/nowhere.yaml: no such file" "$head" --set-file "$tmp/nowhere.yaml"
 expect_bad bad_seed "--set seed: seed: expected a non-negative integer, got '-3'" "$head" --seed -3
+expect_bad mistyped_section "--set sensrs.imu.rate_hz: sensrs: unknown key" "$head" --set sensrs.imu.rate_hz=100
+
+# --help on every command and subcommand: exit 0, its own usage on stdout.
+for cmd in run trials sweep tune render mask bench "bench calibrate" replay eval identify \
+           "calibrate intrinsics" "calibrate stereo" "calibrate imu" "calibrate imu-noise" fidelity; do
+  # shellcheck disable=SC2086
+  "$murk" $cmd --help >"$tmp/stdout" 2>"$tmp/stderr"; code=$?
+  if [ $code -eq 0 ] && head -1 "$tmp/stdout" | grep -q "^usage: murk $cmd " && [ ! -s "$tmp/stderr" ]; then
+    passed=$((passed+1)); echo "ok   help: murk $cmd"
+  else
+    failures=$((failures+1)); echo "FAIL help: murk $cmd --help: exit $code"; head -3 "$tmp/stdout" "$tmp/stderr"
+  fi
+done
+"$murk" -h >"$tmp/stdout" 2>&1; code=$?
+if [ $code -eq 0 ] && [ "$(grep -c "murk " "$tmp/stdout")" -ge 16 ]; then passed=$((passed+1)); echo "ok   help: murk -h"
+else failures=$((failures+1)); echo "FAIL help: murk -h: exit $code"; fi
+"$murk" frob --help >/dev/null 2>"$tmp/stderr"; code=$?
+if [ $code -eq 2 ] && head -1 "$tmp/stderr" | grep -q "unknown command frob"; then passed=$((passed+1)); echo "ok   help: unknown command"
+else failures=$((failures+1)); echo "FAIL help: murk frob --help: exit $code"; fi
 # An unreachable goal (inside a machine of the obstacle hall): exit 2, one line.
 "$murk" run "$src/scenarios/shop_plan.yaml" --out "$tmp/out_unreachable" \
   --set 'mission.goal.position_m=[7.0, 7.5, 1.5]' >/dev/null 2>"$tmp/stderr"; code=$?
