@@ -22,6 +22,31 @@ void WriteEstimatorCsvHeader(std::FILE* f) {
       f);
 }
 
+EstimatorFiles::EstimatorFiles(const std::filesystem::path& folder, const EstimatorScore& score)
+    : score_(score),
+      tum_(OpenForWriting(folder / "estimate.tum")),
+      csv_(OpenForWriting(folder / "estimator.csv")),
+      log_(OpenForWriting(folder / "estimator.log")) {
+  WriteTumHeader(tum_.get());
+  WriteEstimatorCsvHeader(csv_.get());
+}
+
+void EstimatorFiles::OnEstimate(const Odometry& o, const estimator::Ekf&) {
+  WriteTumRow(tum_.get(), o.t_ns, o.p_W_B, o.q_W_B);
+}
+
+void EstimatorFiles::OnEvent(const estimator::FilterEvent& e) {
+  std::fprintf(log_.get(), "%.6f %s\n", ToSeconds(e.t_ns), e.text.c_str());
+}
+
+void EstimatorFiles::OnReport(const estimator::FrameReport& r, const estimator::Ekf&) {
+  WriteEstimatorCsvRow(csv_.get(), r, score_.latest_error_m(), score_.latest_nees());
+}
+
+void EstimatorFiles::Close() {
+  for (File* f : {&tum_, &csv_, &log_}) f->reset();
+}
+
 void WriteEstimatorCsvRow(std::FILE* f, const estimator::FrameReport& r, double error_m, double nees) {
   const Odometry& o = r.odometry;
   const Eigen::Matrix3d Pp = o.pose_covariance.topLeftCorner<3, 3>();

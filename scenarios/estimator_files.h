@@ -17,8 +17,30 @@
 
 #include "estimator/ekf.h"
 #include "models/output_folder.h"
+#include "scenarios/estimator_score.h"
 
 namespace murk {
+
+/// estimate.tum, estimator.csv and estimator.log of a run folder, written
+/// as the session runs: a sink added after the score whose errors the
+/// csv's rows carry.
+class EstimatorFiles : public estimator::SessionSink {
+ public:
+  EstimatorFiles(const std::filesystem::path& folder, const EstimatorScore& score);
+
+  void OnEstimate(const Odometry& estimate, const estimator::Ekf& filter) override;
+  void OnEvent(const estimator::FilterEvent& event) override;
+  void OnReport(const estimator::FrameReport& report, const estimator::Ekf& filter) override;
+
+  /// estimator.log, for a host's own lines (a flight's safety monitor).
+  std::FILE* log() { return log_.get(); }
+  /// Flushes and closes the files.
+  void Close();
+
+ private:
+  const EstimatorScore& score_;
+  File tum_, csv_, log_;
+};
 
 void WriteTumHeader(std::FILE* f);
 void WriteTumRow(std::FILE* f, std::int64_t t_ns, const Eigen::Vector3d& p, const Eigen::Quaterniond& q);

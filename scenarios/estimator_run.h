@@ -5,7 +5,7 @@
 //   estimator.log   the filter's events (initialisation, suspensions, resets)
 //   landmarks.csv   every landmark at every frame against its true point
 //                   (scenarios/landmark_truth.h)
-// and scores it against ground truth (scenarios/trajectory_metrics.h).
+// and scores it against ground truth (scenarios/estimator_score.h).
 #pragma once
 
 #include <array>
@@ -22,6 +22,7 @@
 #include "estimator/filter_session.h"
 #include "scenarios/estimate_feed.h"
 #include "scenarios/estimator_files.h"
+#include "scenarios/estimator_score.h"
 #include "scenarios/flight_loop.h"
 #include "scenarios/landmark_truth.h"
 #include "scenarios/scenario.h"
@@ -29,45 +30,10 @@
 
 namespace murk {
 
-struct EstimatorMetrics {
-  double final_position_error_m{0.0};
-  double distance_m{0.0};              // length of the true path while the filter ran
-  double drift_percent{0.0};           // 100 · final error / distance
-  double ate_rmse_m{0.0};              // AbsoluteTrajectoryError of estimate.tum
-  double nees_position_mean{0.0};
-  int features_inserted{0};
-  int features_inserted_visible{0};
-  int features_inserted_thermal{0};
-  double dopt_final{0.0};
-  // Track length: the frames a landmark was measured on (good updates),
-  // median over every landmark of the run (tracks.csv lists them; an even
-  // count's median is the mean of the middle two, as numpy's).
-  double track_length_median{0.0};
-  double estimator_cpu_fraction{0.0};  // estimator CPU s per simulated s
-  double estimator_cpu_s{0.0};         // its CPU time over the run
-  double estimator_ms_p99{0.0};        // per processed image
-  bool diverged{false};
-  int resets{0};
-  // The final calibration estimate against the simulator's truth: time
-  // offset (estimated − configured, ms: a bolometer's lag delays the
-  // thermal image beyond it) and the rotation between the estimated and
-  // the true R_B_C (deg), per camera.
-  double time_offset_error_ms_visible{0.0};
-  double time_offset_error_ms_thermal{0.0};
-  double extrinsic_rotation_error_deg_visible{0.0};
-  double extrinsic_rotation_error_deg_thermal{0.0};
-  // Against the true points (landmark_truth.h), medians over all rows.
-  double landmark_pixel_error_p50_visible{0.0};
-  double landmark_pixel_error_p50_thermal{0.0};
-  double landmark_inverse_depth_error_p50{0.0};  // |ln(ρ̂/ρ)|
-
-  /// The keys above, as metrics.json holds them.
-  nlohmann::ordered_json ToJson() const;
-};
-
 /// The flight's host of the filter session: it hands the session the
 /// simulator's samples and frames (a frame when the filter is about to need
-/// it) and is the session's sink for the run files and the truth scores.
+/// it).  The session's sinks: the score, the run files, and this, for the
+/// landmarks against their true points.
 class EstimatorRun : private estimator::SessionSink {
  public:
   /// Starts the filter with the take-off pose `start` (the world frame).
@@ -93,29 +59,17 @@ class EstimatorRun : private estimator::SessionSink {
   EstimatorMetrics Finish();
 
  private:
-  // The session's sink.
-  void OnEstimate(const Odometry& estimate, const estimator::Ekf& filter) override;
-  void OnEvent(const estimator::FilterEvent& event) override;
+  // The session's sink, after the score and the files.
   void OnReport(const estimator::FrameReport& report, const estimator::Ekf& filter) override;
   void ScoreLandmarks(const estimator::FrameReport& report, const estimator::Ekf& filter);
-  /// The true body pose at t_ns, between the IMU ticks around it.
-  std::optional<Eigen::Isometry3d> TruePoseAt(std::int64_t t_ns) const;
+  /// The truth at t_ns, between the IMU ticks around it.
+  std::optional<drivers::GroundTruthSample> TruthAt(std::int64_t t_ns) const;
 
   estimator::FilterSession session_;
-  File tum_;
-  File csv_;
-  File log_;
   std::deque<GroundTruthRow> recent_truth_;  // to pair reports with truth
-  std::optional<Eigen::Vector3d> last_true_p_;
-  Trajectory truth_, estimate_;  // as groundtruth.tum and estimate.tum hold them
-  std::vector<double> frame_ms_;
-  double nees_sum_{0.0};
-  int nees_count_{0};
-  std::optional<std::int64_t> first_estimate_ns_;
-  double run_s_{0.0};  // simulated time the filter has run
-  double distance_m_{0.0};
-  double dopt_last_{0.0};
-  VehicleState last_truth_;
+  EstimatorScore score_;
+  EstimatorFiles files_;
+  ImuNoiseParams believed_imu_;
   // The rendered depth of frames given to the filter and not yet scored
   // (it queues them), by camera and exposure time.
   struct PendingDepth {

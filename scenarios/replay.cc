@@ -13,6 +13,7 @@
 #include "estimator/filter_session.h"
 #include "models/config.h"
 #include "scenarios/estimator_files.h"
+#include "scenarios/estimator_score.h"
 #include "scenarios/trajectory_metrics.h"
 #include "sim/image_view.h"
 
@@ -36,13 +37,6 @@ std::optional<drivers::GroundTruthSample> TruthAt(const std::vector<drivers::Gro
   r.state.q_W_B = a->state.q_W_B.slerp(s, b->state.q_W_B);
   r.gyro_bias = a->gyro_bias + s * (b->gyro_bias - a->gyro_bias);
   return r;
-}
-
-// The angle between two attitudes' gravity directions in B (R^T e_z).
-double TiltBetweenDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  const Eigen::Vector3d ga = a.conjugate() * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d gb = b.conjugate() * Eigen::Vector3d::UnitZ();
-  return std::atan2(ga.cross(gb).norm(), ga.dot(gb)) * 180.0 / M_PI;
 }
 
 // Sample frames for the report: every kFrameEvery_s of data, per camera,
@@ -95,30 +89,6 @@ class FrameSampler {
   std::map<std::pair<CameraId, std::int64_t>, Image> kept_;
 };
 
-// The estimated path's extent (max − min per axis), length and start-to-end
-// distance: what a run without ground truth can say of its drift.
-nlohmann::ordered_json PathJson(const Trajectory& path) {
-  if (path.empty()) return nlohmann::ordered_json();
-  Eigen::Vector3d lo = path.front().p, hi = path.front().p;
-  double length = 0.0;
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    lo = lo.cwiseMin(path[i].p);
-    hi = hi.cwiseMax(path[i].p);
-    if (i > 0) length += (path[i].p - path[i - 1].p).norm();
-  }
-  const Eigen::Vector3d extent = hi - lo;
-  return {{"extent_m", {extent.x(), extent.y(), extent.z()}},
-          {"length_m", length},
-          {"start_to_end_m", (path.back().p - path.front().p).norm()}};
-}
-
-nlohmann::ordered_json ImuNoiseJson(const ImuNoiseParams& n) {
-  return {{"accelerometer_noise_density", n.accel_noise_density_m_s2_rthz},
-          {"gyroscope_noise_density", n.gyro_noise_density_rad_s_rthz},
-          {"accelerometer_random_walk", n.accel_random_walk_m_s3_rthz},
-          {"gyroscope_random_walk", n.gyro_random_walk_rad_s2_rthz}};
-}
-
 }  // namespace
 
 std::string RecordedSettingsFile(const std::string& dataset_path) {
@@ -146,132 +116,21 @@ ReplayParams LoadReplayParams(const std::string& settings_file, const std::vecto
 
 namespace {
 
-// The replay's sink: the run files, the sample frames and what metrics.json
-// says of the run as it goes.
-class ReplayFiles : public estimator::SessionSink {
+// The sample frames of the report, as a session sink.
+class SampleFrames : public estimator::SessionSink {
  public:
-  ReplayFiles(const fs::path& folder, const std::vector<drivers::GroundTruthSample>& gt, std::int64_t t0_ns,
-              const estimator::PatchParams& patch)
-      : gt_(gt),
-        tum_(OpenForWriting(folder / "estimate.tum")),
-        csv_(OpenForWriting(folder / "estimator.csv")),
-        log_(OpenForWriting(folder / "estimator.log")),
-        sampler_(folder / "frames", t0_ns, patch.size << patch.last_level) {
-    WriteTumHeader(tum_.get());
-    WriteEstimatorCsvHeader(csv_.get());
-    for (const auto& s : gt) truth.push_back({ToSeconds(s.state.t_ns), s.state.p_W_B, s.state.q_W_B});
-  }
-
+  SampleFrames(const fs::path& folder, std::int64_t t0_ns, const estimator::PatchParams& patch)
+      : sampler_(folder / "frames", t0_ns, patch.size << patch.last_level) {}
   void OnMessage(const SensorMessage& message, const estimator::Ekf& ekf) override {
-    if (const Image* im = std::get_if<Image>(&message)) {
-      ++frames[static_cast<std::size_t>(IndexOf(im->camera))];
-      if (ekf.initialized()) sampler_.Offer(*im);
-    }
-  }
-  void OnEstimate(const Odometry& o, const estimator::Ekf&) override {
-    WriteTumRow(tum_.get(), o.t_ns, o.p_W_B, o.q_W_B);
-    estimate.push_back({ToSeconds(o.t_ns), o.p_W_B, o.q_W_B});
-    if (const auto g = TruthAt(gt_, o.t_ns)) {
-      max_error = std::max(max_error, (o.p_W_B - g->state.p_W_B).norm());
-      if (estimate.size() == 1) gravity_error_deg = TiltBetweenDeg(o.q_W_B, g->state.q_W_B);
-    }
-  }
-  void OnEvent(const estimator::FilterEvent& e) override {
-    std::fprintf(log_.get(), "%.6f %s\n", ToSeconds(e.t_ns), e.text.c_str());
+    if (const Image* im = std::get_if<Image>(&message); im && ekf.initialized()) sampler_.Offer(*im);
   }
   void OnReport(const estimator::FrameReport& r, const estimator::Ekf& ekf) override {
-    double err = NAN, nees = NAN;
-    if (const auto g = TruthAt(gt_, r.odometry.t_ns)) {
-      err = (r.odometry.p_W_B - g->state.p_W_B).norm();
-      nees = PositionNees(r.odometry.p_W_B, g->state.p_W_B, r.odometry.pose_covariance.topLeftCorner<3, 3>());
-      if (std::isfinite(nees)) {
-        nees_sum += nees;
-        ++nees_count;
-      }
-    }
-    update_ms.push_back(r.update_ms);
-    WriteEstimatorCsvRow(csv_.get(), r, err, nees);
     sampler_.Report(r, ekf.MaskImage(r.camera));
   }
 
-  // What metrics.json is made of.
-  Trajectory estimate, truth;
-  std::array<int, kCameraCount> frames{};
-  std::vector<double> update_ms;
-  double max_error{0.0}, gravity_error_deg{NAN}, nees_sum{0.0};
-  int nees_count{0};
-
  private:
-  const std::vector<drivers::GroundTruthSample>& gt_;
-  File tum_, csv_, log_;
   FrameSampler sampler_;
 };
-
-// metrics.json of a replay (replay.h lists the keys).
-nlohmann::ordered_json ReplayMetrics(const ReplayFiles& run, const estimator::Ekf& ekf,
-                                     drivers::SensorSource& dataset, const std::string& source, std::int64_t t0_ns) {
-  const auto& gt = dataset.ground_truth();
-  const Trajectory& estimate = run.estimate;
-  nlohmann::ordered_json m;
-  auto number = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
-  m["source"] = source;
-  m["start_stamp_ns"] = t0_ns;  // the data's first message: reset_events' t and the frames' names count from it
-  m["status"] = ekf.initialized() ? "ok" : "not_initialized";
-  m["cameras"] = {{"visible", dataset.camera_origin(CameraId::kVisible)},
-                  {"thermal", dataset.camera_origin(CameraId::kThermal)}};
-  m["frames_visible"] = run.frames[0];
-  m["frames_thermal"] = run.frames[1];
-  m["ground_truth"] = !gt.empty();
-  double final_error = NAN, distance = 0.0, gyro_bias_error = NAN, ate = NAN;
-  if (ekf.initialized() && !gt.empty() && !estimate.empty()) {
-    const Odometry o = ekf.Estimate();
-    if (const auto g = TruthAt(gt, o.t_ns)) {
-      final_error = (o.p_W_B - g->state.p_W_B).norm();
-      if (g->biases_known) gyro_bias_error = (ekf.state().b_g - g->gyro_bias).norm();
-    }
-    for (std::size_t k = 1; k < gt.size(); ++k)
-      if (gt[k].state.t_ns >= ToNanoseconds(estimate.front().t_s) && gt[k].state.t_ns <= o.t_ns)
-        distance += (gt[k].state.p_W_B - gt[k - 1].state.p_W_B).norm();
-    ate = AbsoluteTrajectoryError(run.truth, estimate);
-  }
-  m["final_position_error_m"] = number(final_error);
-  m["max_position_error_m"] = gt.empty() ? nlohmann::ordered_json() : number(run.max_error);
-  m["ate_rmse_m"] = number(ate);
-  m["distance_m"] = gt.empty() ? nlohmann::ordered_json() : number(distance);
-  m["drift_percent"] = distance >= 1.0 ? number(100.0 * final_error / distance) : nlohmann::ordered_json();
-  m["nees_position_mean"] = run.nees_count ? number(run.nees_sum / run.nees_count) : nlohmann::ordered_json();
-  m["gravity_error_deg"] = number(run.gravity_error_deg);
-  m["gyro_bias_error_rad_s"] = number(gyro_bias_error);
-  const std::vector<double>& update_ms = run.update_ms;
-  double ms = 0.0;
-  for (double v : update_ms) ms += v;
-  m["estimator_ms_per_frame_mean"] = update_ms.empty() ? nlohmann::ordered_json() : number(ms / update_ms.size());
-  m["estimator_ms_p99"] = update_ms.empty() ? nlohmann::ordered_json() : number(Quantile(update_ms, 0.99));
-  // The final online offset and its σ, of a camera that delivered frames.
-  for (int c = 0; c < kCameraCount; ++c) {
-    const int k = estimator::TimeOffsetIndex(c);
-    const bool seen = ekf.initialized() && run.frames[static_cast<std::size_t>(c)] > 0;
-    const std::string name = NameOf(kCameraIds[static_cast<std::size_t>(c)]);
-    m["time_offset_ms_" + name] =
-        seen ? number(1e3 * ekf.state().cameras[static_cast<std::size_t>(c)].time_offset_s) : nlohmann::ordered_json();
-    m["time_offset_sigma_ms_" + name] = seen ? number(1e3 * std::sqrt(ekf.covariance()(k, k))) : nlohmann::ordered_json();
-  }
-  m["frames_skipped_late"] = ekf.skipped_late();
-  m["features_inserted"] = ekf.inserted_total(0) + ekf.inserted_total(1);
-  m["diverged"] = ekf.diverged();
-  m["resets"] = ekf.resets();
-  nlohmann::ordered_json resets = nlohmann::ordered_json::array();
-  for (const estimator::ResetEvent& r : ekf.reset_events())
-    resets.push_back({{"t", ToSeconds(r.t_ns - t0_ns)}, {"cause", r.cause}});
-  m["reset_events"] = resets;
-  m["reinitializations"] = ekf.reinitializations();
-  m["path"] = PathJson(estimate);
-  m["imu_noise_calibration"] = ImuNoiseJson(dataset.calibration().imu);
-  m["imu_noise_at_rest"] = {{"accelerometer_noise_density", ekf.rest_noise().accel_m_s2_rthz},
-                            {"gyroscope_noise_density", ekf.rest_noise().gyro_rad_s_rthz}};
-  m["imu_noise_used"] = ImuNoiseJson(ekf.imu_noise());
-  return m;
-}
 
 }  // namespace
 
@@ -305,11 +164,24 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     ReplayParams written = params;
     WriteText(partial / "config.yaml", YAML::Dump(ConfigWriter::Write(written)) + "\n");
     const std::int64_t t0_ns = StampOf(*first);
-    ReplayFiles run(partial, gt, t0_ns, params.estimator.ekf.patch);
-    session.AddSink(&run);
+    EstimatorScore score(gt.empty() ? EstimatorScore::TruthLookup() : [&gt](std::int64_t t) { return TruthAt(gt, t); },
+                         t0_ns);
+    for (const drivers::GroundTruthSample& g : gt) score.AddTruth(g.state);
+    EstimatorFiles files(partial, score);
+    SampleFrames frames(partial, t0_ns, params.estimator.ekf.patch);
+    for (estimator::SessionSink* sink : std::initializer_list<estimator::SessionSink*>{&score, &files, &frames})
+      session.AddSink(sink);
     for (std::optional<SensorMessage> msg = std::move(first); msg; msg = dataset.Next()) session.Push(std::move(*msg));
-    WriteTracksCsv(partial / "tracks.csv", session.filter().TrackRecords());
-    m = ReplayMetrics(run, session.filter(), dataset, source, t0_ns);
+    files.Close();
+    const std::vector<double> tracks = WriteTracksCsv(partial / "tracks.csv", session.filter().TrackRecords());
+    const EstimatorMetrics e = score.Finish(session, dataset.calibration().imu, tracks);
+    m["source"] = source;
+    m["start_stamp_ns"] = t0_ns;  // the data's first message: reset_events' t and the frames' names count from it
+    m["status"] = session.filter().initialized() ? "ok" : "not_initialized";
+    m["cameras"] = {{"visible", dataset.camera_origin(CameraId::kVisible)},
+                    {"thermal", dataset.camera_origin(CameraId::kThermal)}};
+    m["ground_truth"] = !gt.empty();
+    m.update(e.ToJson());
     WriteText(partial / "metrics.json", m.dump(2) + "\n");
   }
   folder.Commit();

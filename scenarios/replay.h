@@ -7,19 +7,15 @@
 //   estimator.csv  a row per processed image (error and NEES against the
 //                  ground truth, when the dataset has it)
 //   estimator.log  the filter's events;  tracks.csv  track lengths
-//   metrics.json   below
+//   metrics.json   source, start_stamp_ns, status (ok, not_initialized),
+//                  cameras (where each came from), ground_truth (whether
+//                  the data had it), and the estimator's keys, the same as
+//                  a flight's (scenarios/estimator_score.h; those against
+//                  the simulator's own calibration and points are null)
 // With ground truth, data from before the truth begins is skipped and the
 // world frame is the truth's: the filter starts at the truth's position and
 // yaw at the first replayed message (its tilt comes from the accelerometer,
-// as on the ground in flight), and the metrics compare
-// the estimate with the truth: final_position_error_m, max_position_error_m
-// (no alignment), ate_rmse_m (posyaw, scenarios/trajectory_metrics.h),
-// drift_percent (null when the truth moved less than 1 m), gravity_error_deg
-// (the angle between the initialised and the true gravity direction in B),
-// gyro_bias_error_rad_s (|b̂_g − b_g| at the end; null when the truth has
-// no biases, as a bag's).  Always:
-// estimator_ms_per_frame_mean, time_offset_ms_<camera> (the final online
-// estimate), features_inserted, diverged, resets, frames per camera.
+// as on the ground in flight).
 #pragma once
 
 #include <nlohmann/json.hpp>

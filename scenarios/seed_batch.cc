@@ -66,14 +66,17 @@ SeedSummary SummarizeSeeds(const std::vector<SeedRun>& runs) {
     if (!r.metrics.estimator) continue;
     const EstimatorMetrics& e = *r.metrics.estimator;
     if (e.diverged) ++s.diverged_runs;
-    drift.push_back(e.drift_percent);
-    ate.push_back(e.ate_rmse_m);
-    nees.push_back(e.nees_position_mean);
+    // A run without the figure (null in its metrics.json) is left out.
+    if (e.drift_percent) drift.push_back(*e.drift_percent);
+    if (e.ate_rmse_m) ate.push_back(*e.ate_rmse_m);
+    if (e.nees_position_mean) nees.push_back(*e.nees_position_mean);
   }
   if (!drift.empty()) {
     s.drift_percent_median = Quantile(drift, 0.5);
     s.drift_percent_max = *std::max_element(drift.begin(), drift.end());
-    s.ate_rmse_m_median = Quantile(ate, 0.5);
+  }
+  if (!ate.empty()) s.ate_rmse_m_median = Quantile(ate, 0.5);
+  if (!nees.empty()) {
     double sum = 0.0;
     for (double v : nees) sum += v;
     s.nees_position_average = sum / static_cast<double>(nees.size());

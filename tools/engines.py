@@ -430,8 +430,8 @@ def write_atomically(path, text):
 # metrics.json's figures that measure the machine rather than the flight:
 # they differ between two runs of one flight.
 TIMING_METRICS = ("wall_time_s", "real_time_factor", "mpc_ms_p99", "mpc_cpu_fraction", "estimator_cpu_fraction",
-                  "estimator_cpu_s", "estimator_ms_p99", "plan_time_s", "plan_first_solution_s", "threads",
-                  "run_seconds", "host")
+                  "estimator_cpu_s", "estimator_ms_p99", "estimator_ms_per_frame_mean", "plan_time_s",
+                  "plan_first_solution_s", "threads", "run_seconds", "host")
 
 
 def is_timing(name):

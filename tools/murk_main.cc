@@ -277,7 +277,8 @@ void PrintEstimator(const murk::RunMetrics& m) {
   const murk::EstimatorMetrics& e = *m.estimator;
   std::printf("  drift_percent     %.2f\n  ate_rmse_m        %.3f\n  nees_position     %.1f\n"
               "  diverged          %s\n",
-              e.drift_percent, e.ate_rmse_m, e.nees_position_mean, e.diverged ? "yes" : "no");
+              e.drift_percent.value_or(NAN), e.ate_rmse_m.value_or(NAN), e.nees_position_mean.value_or(NAN),
+              e.diverged ? "yes" : "no");
 }
 
 // --seeds: the batch of scenarios/seed_batch.h, a line per seed and the summary.
@@ -301,8 +302,8 @@ int RunBatch(const ScenarioArgs& a) {
     if (r.metrics.estimator) {
       const murk::EstimatorMetrics& e = *r.metrics.estimator;
       std::printf("  %4llu  %-6s  %7.2f  %6.3f  %5.1f  %s\n", static_cast<unsigned long long>(r.seed),
-                  r.metrics.status.c_str(), e.drift_percent, e.ate_rmse_m, e.nees_position_mean,
-                  e.diverged ? "yes" : "no");
+                  r.metrics.status.c_str(), e.drift_percent.value_or(NAN), e.ate_rmse_m.value_or(NAN),
+                  e.nees_position_mean.value_or(NAN), e.diverged ? "yes" : "no");
     } else {
       std::printf("  %4llu  %s\n", static_cast<unsigned long long>(r.seed), r.metrics.status.c_str());
     }

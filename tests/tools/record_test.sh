@@ -37,6 +37,25 @@ tail = float(a[-1].split()[0]) - float(b[-1].split()[0])
 print(f"estimate: {len(b)} replayed rows, {same} identical; the flight's last {len(a) - len(b)} rows ({tail:.3f} s) after the last image")
 sys.exit(0 if len(b) > 1000 and same == len(b) and 0 <= tail <= 0.05 else 1)
 PY
+  # The replay writes the flight's estimator keys (one scorer): every key
+  # but its own five is the flight's, with the same null rules; those
+  # against the truth are there in both, those against the simulator's own
+  # calibration only in the flight.
+  /usr/bin/python3 - "$a/metrics.json" "$b/metrics.json" <<'PY' || fail "$format: the replay's metrics keys are not the flight's"
+import json, sys
+flight, replay = (json.load(open(f)) for f in sys.argv[1:3])
+own = {"source", "start_stamp_ns", "status", "cameras", "ground_truth"}
+missing = sorted(k for k in replay if k not in own and k not in flight)
+truth = ["final_position_error_m", "max_position_error_m", "ate_rmse_m", "distance_m", "drift_percent",
+         "nees_position_mean", "gravity_error_deg", "estimator_ms_p99", "time_offset_ms_thermal"]
+sim_only = ["time_offset_error_ms_thermal", "extrinsic_rotation_error_deg_visible", "landmark_pixel_error_p50_visible",
+            "landmark_inverse_depth_error_p50"]
+unset = [k for k in truth if flight.get(k) is None or replay.get(k) is None] + \
+        [k for k in sim_only if flight.get(k) is None or replay.get(k, 0) is not None]
+print(f"metrics: {len(replay) - len(own)} estimator keys in the replay, missing from the flight: {missing}, "
+      f"null where they should not be (or set where they should be null): {unset}")
+sys.exit(0 if not missing and not unset and len(replay) - len(own) > 30 else 1)
+PY
 done
 
 # A damaged recording: exit 2, one line naming the file (and line or key),

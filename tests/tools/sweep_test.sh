@@ -32,18 +32,22 @@ assert [(r["estimator.entropy_mask.enabled"], r["obscurants.dust.enabled"]) for 
 for r in rows:
     m = json.load(open(os.path.join(out, r["folder"], "metrics.json")))
     assert r["status"] == m["status"] == "ok" and r["seed"] == "1" and r["exit_code"] == "0", r
-    assert float(r["drift_percent"]) == m["drift_percent"] and float(r["cpu_s_per_sim_s.total"]) == m["cpu_s_per_sim_s"]["total"]
+    assert float(r["final_position_error_m"]) == m["final_position_error_m"]
+    assert float(r["cpu_s_per_sim_s.total"]) == m["cpu_s_per_sim_s"]["total"]
+    # drift is null (an empty cell) when the truth moved under 1 m, as in these 3 s flights
+    assert (r["drift_percent"] == "") == (m["drift_percent"] is None) == (m["distance_m"] < 1.0), r
     assert float(r["run_seconds"]) > 0
 s = json.load(open(os.path.join(out, "sweep.json")))
 assert s["grid"] == {"estimator.entropy_mask.enabled": ["true", "false"], "obscurants.dust.enabled": ["true", "false"]}
 assert len(s["settings"]) == 4
 for st, r in zip(s["settings"], rows):
-    for metric in ("drift_percent", "ate_rmse_m", "nees_position_mean", "final_position_error_m", "estimator_cpu_fraction"):
+    for metric in ("ate_rmse_m", "nees_position_mean", "final_position_error_m", "estimator_cpu_fraction"):
         assert st[metric]["n"] == 1 and st[metric]["median"] == float(r[metric]), (metric, st[metric], r[metric])
+    assert st["drift_percent"]["n"] == (r["drift_percent"] != "")
     assert st["statuses"] == {"ok": 1}
 # Dust changes what the camera sees: the flights differ (in what the filter
 # inserted or where it ended; on 3 s either may coincide).
-figures = lambda r: (r["features_inserted"], r["drift_percent"], r["final_position_error_m"])
+figures = lambda r: (r["features_inserted"], r["ate_rmse_m"], r["final_position_error_m"])
 assert figures(rows[0]) != figures(rows[1]), (figures(rows[0]), figures(rows[1]))
 html = open(os.path.join(out, "report.html")).read()
 assert "heatmap.png" in html and "metrics.png" in html and html.count("<tr>") == 5

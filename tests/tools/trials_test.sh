@@ -35,8 +35,10 @@ for a in arms:
         assert r["features_inserted"] == r["features_inserted_visible"] + r["features_inserted_thermal"] > 0
         assert r["track_length"]["median"] >= 1 and sum(r["track_length"]["histogram"]["counts"]) == r["track_length"]["count"]
         assert len(r["dopt"]["t_s"]) == len(r["dopt"]["dopt"]) >= 8 and all(d > 0 for d in r["dopt"]["dopt"])
-        for k in ("final_position_error_m", "drift_percent", "ate_rmse_m", "nees_position_mean"):
+        for k in ("final_position_error_m", "ate_rmse_m", "nees_position_mean"):
             assert r[k] >= 0, k
+        # drift is null when the truth moved under 1 m (a 6 s flight's).
+        assert r["drift_percent"] is None if r["distance_m"] < 1.0 else r["drift_percent"] >= 0, r
         assert isinstance(r["safety_events"], list)
 for metric in ("features_inserted", "track_length"):
     an, kw = t["anova"][metric], t["kruskal"][metric]

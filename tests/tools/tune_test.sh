@@ -19,7 +19,7 @@ cat >"$tmp/space.yaml" <<'YAML'
 - {key: estimator.ekf.mahalanobis_gate, type: float, low: 4.0, high: 20.0, log: true}
 - {key: estimator.entropy_mask.enabled, type: choice, choices: [true, false]}
 YAML
-study=("$scenario" --space "$tmp/space.yaml" --objective drift_percent:median --trials 4 --seeds 1-2 --jobs 2
+study=("$scenario" --space "$tmp/space.yaml" --objective final_position_error_m:median --trials 4 --seeds 1-2 --jobs 2
        --out "$tmp/t" "${short[@]}")
 
 MURK_BINARY="$murk" "$py" "$src/tools/tune.py" "${study[@]}" >/dev/null 2>"$tmp/err1" &
@@ -67,13 +67,13 @@ st = json.load(open(os.path.join(out, "study.json")))
 complete = [t for t in st["trials"] if t["state"] == "COMPLETE"]
 best = min(complete, key=lambda t: t["value"])
 assert st["best_value"] == best["value"] and st["best_params"] == best["params"] and st["best_trial"] == best["number"]
-for t in complete:  # a trial's value is the median of its seeds' drift
+for t in complete:  # a trial's value is the median of its seeds' final error (drift is null under 1 m: these flights are 3 s)
     vals = sorted(t["seeds"].values())
     assert abs(t["value"] - (vals[0] + vals[1]) / 2) < 1e-12, t
 for name in ("history.png", "importance.png", "report.html", "best.yaml"):
     assert os.path.getsize(os.path.join(out, name)) > 0, name
 open(os.path.join(out, "resumed.txt"), "w").write(
-    "%d trials before the kill (%s), %d flights then and %d in all; best trial %d, drift %.3f %%" % (
+    "%d trials before the kill (%s), %d flights then and %d in all; best trial %d, final error %.4f m" % (
         len(before), ", ".join("trial %d %s" % (t["number"], t["state"].lower()) for t in before), flights_before,
         len(flown), st["best_trial"], st["best_value"]))
 PY
@@ -88,8 +88,11 @@ import json, sys
 sys.path.insert(0, sys.argv[1])
 import tune
 m = json.load(open(sys.argv[2]))
-missing = [o for o in tune.OBJECTIVES if not isinstance(m.get(o), (int, float))]
+missing = [o for o in tune.OBJECTIVES if o not in m or not isinstance(m[o], (int, float, type(None)))]
 assert not missing, missing
+# drift is null under 1 m of flight (this one is 3 s); the others are figures.
+unset = [o for o in tune.OBJECTIVES if m[o] is None and not (o == "drift_percent" and m["distance_m"] < 1.0)]
+assert not unset, unset
 PY
 
 # A kill between a trial's ask and its last suggestion leaves a RUNNING trial
