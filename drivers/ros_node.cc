@@ -42,7 +42,7 @@
 
 #include "controller/attitude_controller.h"
 #include "controller/linear_mpc.h"
-#include "controller/safety_monitor.h"
+#include "controller/guidance.h"
 #include "controller/trajectory.h"
 #include "drivers/rig_file.h"
 #include "drivers/ros_messages.h"
@@ -142,7 +142,7 @@ class Node : private estimator::SessionSink {
         rig_(rig),
         vehicle_(params.control.vehicle.path.empty() ? VehicleSpec{} : LoadVehicleSpec(params.control.vehicle.path)),
         mpc_(params.control.mpc, vehicle_),
-        monitor_(params.control.safety) {
+        guidance_(params.control.safety, vehicle_) {
     roles_.resize(rig_.cameras.size());
     odometry_pub_ = nh.advertise<nav_msgs::Odometry>(params_.topics.odometry, 100);
     tf_pub_ = nh.advertise<tf2_msgs::TFMessage>("/tf", 100);
@@ -301,18 +301,16 @@ class Node : private estimator::SessionSink {
   }
 
   // The flight loop's control tick (scenarios/flight_loop.cc) on the
-  // estimate: the monitor decides the mode, the MPC (or the monitor's hold
-  // or landing law) the command.
+  // estimate: the guidance (controller/guidance.h) has the monitor decide
+  // the mode and gives the MPC's command, or the hold or landing law's.
   void ControlTick(std::int64_t t) {
-    using controller::SafetyMode;
     const double dt = last_tick_ns_ > 0 ? ToSeconds(t - last_tick_ns_) : 1.0 / params_.control.rate_hz;
     last_tick_ns_ = t;
     const EstimateSnapshot seen = session_->Snapshot();
     const bool up = seen.initialized;
     const controller::FilterHealth health{t, up, seen.tracked_landmarks, seen.position_sigma_m, seen.resets};
-    const SafetyMode before = monitor_.mode();
-    const controller::SafetyMonitor::Decision d = monitor_.Update(health);
-    for (const controller::SafetyEvent& ev : monitor_.TakeEvents())
+    const controller::SafetyMonitor::Decision d = guidance_.Update(health, seen.odometry.State());
+    for (const controller::SafetyEvent& ev : guidance_.TakeEvents())
       ROS_WARN("murk_ros: safety %s → %s: %s; %s", controller::ToString(ev.from), controller::ToString(ev.to),
                ev.cause.c_str(), ev.action.c_str());
     if (d.request_reinit) session_->Reinitialize(t);
@@ -320,17 +318,8 @@ class Node : private estimator::SessionSink {
     if (!up) return;  // no command before the filter is up
 
     const VehicleState state = session_->filter().Estimate().State();  // after a re-initialisation
-    if (before == SafetyMode::kNominal && d.mode != SafetyMode::kNominal) hold_z_m_ = state.p_W_B.z();
-    if (before != SafetyMode::kLanding && d.mode == SafetyMode::kLanding) landing_start_ns_ = t;
     if (!goal_) goal_ = std::make_unique<HoverAt>(state.p_W_B, controller::YawOf(state.q_W_B));
-    AttitudeThrustCommand c;
-    if (d.mode == SafetyMode::kReinitializing) {
-      c = controller::HoldCommand(state, hold_z_m_, params_.control.safety, vehicle_);
-    } else if (d.mode == SafetyMode::kLanding) {
-      c = controller::LandCommand(state, hold_z_m_, ToSeconds(t - landing_start_ns_), params_.control.safety, vehicle_);
-    } else {
-      c = mpc_.Update(*goal_, 0.0, state, dt);
-    }
+    const AttitudeThrustCommand c = guidance_.Command(t, state, [&] { return mpc_.Update(*goal_, 0.0, state, dt); });
     sensor_msgs::Joy j;
     j.header.stamp = RosTime(t);
     j.header.frame_id = params_.frames.body;
@@ -366,7 +355,7 @@ class Node : private estimator::SessionSink {
     DiagnosticStatus s;
     s.name = "murk: safety monitor";
     s.hardware_id = "murk";
-    const controller::SafetyMode mode = monitor_.mode();
+    const controller::SafetyMode mode = guidance_.mode();
     s.level = mode == controller::SafetyMode::kNominal
                   ? DiagnosticStatus::OK
                   : (mode == controller::SafetyMode::kLanding ? DiagnosticStatus::ERROR : DiagnosticStatus::WARN);
@@ -380,7 +369,7 @@ class Node : private estimator::SessionSink {
   RigFile rig_;
   VehicleSpec vehicle_;
   controller::LinearMpc mpc_;
-  controller::SafetyMonitor monitor_;
+  controller::Guidance guidance_;
   std::unique_ptr<estimator::FilterSession> session_;
   std::unique_ptr<controller::Trajectory> goal_;
   std::vector<std::optional<CameraId>> roles_;  // per rig camera, from its first image
@@ -388,8 +377,6 @@ class Node : private estimator::SessionSink {
   std::optional<std::int64_t> first_imu_ns_;
   std::int64_t last_tick_ns_{0};
   int tick_count_{0};
-  double hold_z_m_{0.0};
-  std::int64_t landing_start_ns_{0};
   int imu_count_{0};
   std::array<int, kCameraCount> frames_{};
   ros::Publisher odometry_pub_, tf_pub_, health_pub_, command_pub_;

@@ -30,8 +30,6 @@ constexpr double kLandedSpeed_m_s = 0.1;
 // this share of its weight: it rests on whatever is under it.
 constexpr double kTouchdownHold_s = 0.5;
 constexpr double kTouchdownThrustShare = 0.85;
-// Closed loop: the thrust the motors spin up to on the ground, share of the weight.
-constexpr double kSpinUpThrustShare = 0.8;
 // A mission whose clock stands still this long after its end is over anyway.
 constexpr double kMaxPause_s = 120.0;
 
@@ -77,7 +75,7 @@ FlightLoop::FlightLoop(const Scenario& scenario, int threads, EstimateFeed* feed
       use_mpc_(scenario.params.control.controller == "mpc"),
       feed_(scenario.params.control.state_source == "estimate" ? feed : nullptr),
       latency_steps_(std::llround(scenario.params.estimator.latency_s * scenario.params.world.physics_rate_hz)),
-      monitor_(scenario.params.control.safety),
+      guidance_(scenario.params.control.safety, scenario.vehicle),
       obstacles_(world_),
       rest_W_(world_.State().p_W_B) {
   const auto& p = scenario.params;
@@ -163,15 +161,12 @@ StepEvents FlightLoop::Step(bool await_frames) {
       const EstimateSnapshot seen = feed_->At(step_ - latency_steps_);
       have_state = seen.initialized;
       tick.state = seen.odometry.State();
-      const SafetyMode before = monitor_.mode();
-      const controller::SafetyMonitor::Decision d =
-          monitor_.Update({t_ns, seen.initialized, seen.tracked_landmarks, seen.position_sigma_m, seen.resets});
+      const controller::SafetyMonitor::Decision d = guidance_.Update(
+          {t_ns, seen.initialized, seen.tracked_landmarks, seen.position_sigma_m, seen.resets}, tick.state);
       events.reinitialize_filter = d.request_reinit;
-      events.safety = monitor_.TakeEvents();
-      if (before == SafetyMode::kNominal && d.mode != SafetyMode::kNominal) hold_z_m_ = tick.state.p_W_B.z();
-      if (before != SafetyMode::kLanding && d.mode == SafetyMode::kLanding) landing_start_ns_ = t_ns;
+      events.safety = guidance_.TakeEvents();
     }
-    tick.mode = monitor_.mode();
+    tick.mode = guidance_.mode();
     // The mission's clock stands still while the monitor holds, and at the
     // end of the ground idle if the filter is not up yet (the idle covers its
     // static start, so only a filter that waits for a still IMU is late).
@@ -208,29 +203,21 @@ StepEvents FlightLoop::Step(bool await_frames) {
       if (!have_state) {
         command_ = AttitudeThrustCommand{};  // motors off until the filter is up
       } else if (feed_ && mission_s < p.mission.ground_idle_s) {
-        // On the ground, level, the thrust spun up to a share of the weight
-        // over the idle: a controller on an estimate that wanders by
-        // millimetres would rock the vehicle on its skids, and a thrust step
-        // from zero at take-off jolts the filter.
-        command_ = AttitudeThrustCommand{};
-        command_.thrust_N = kSpinUpThrustShare * scenario_.vehicle.mass_kg * kGravity_m_s2 *
-                            std::clamp(mission_s / p.mission.ground_idle_s, 0.0, 1.0);
-      } else if (tick.mode == SafetyMode::kReinitializing) {
-        command_ = controller::HoldCommand(tick.state, hold_z_m_, p.control.safety, scenario_.vehicle);
-      } else if (tick.mode == SafetyMode::kLanding) {
-        command_ = controller::LandCommand(tick.state, hold_z_m_, ToSeconds(t_ns - landing_start_ns_),
-                                           p.control.safety, scenario_.vehicle);
-      } else if (feed_ && mission_over) {
-        // Down from the landing's end until touchdown, on the estimate.
-        command_ = controller::LandCommand(tick.state, trajectory_->Sample(trajectory_->duration_s()).p_W.z(),
+        command_ = guidance_.SpinUp(mission_s, p.mission.ground_idle_s);  // on the ground, level
+      } else {
+        command_ = guidance_.Command(t_ns, tick.state, [&] {
+          if (feed_ && mission_over) {
+            // Down from the landing's end until touchdown, on the estimate.
+            return controller::LandCommand(tick.state, trajectory_->Sample(trajectory_->duration_s()).p_W.z(),
                                            mission_s - trajectory_->duration_s(), p.control.safety,
                                            scenario_.vehicle);
-      } else if (use_mpc_) {
-        controller::MpcDiagnostics diagnostics;
-        command_ = mpc_.Update(*trajectory_, mission_s, tick.state, dt, &diagnostics);
-        tick.mpc_fallback = diagnostics.used_fallback;
-      } else {
-        command_ = pid_.Update(tick.reference, tick.state, dt);
+          }
+          if (!use_mpc_) return pid_.Update(tick.reference, tick.state, dt);
+          controller::MpcDiagnostics diagnostics;
+          const AttitudeThrustCommand c = mpc_.Update(*trajectory_, mission_s, tick.state, dt, &diagnostics);
+          tick.mpc_fallback = diagnostics.used_fallback;
+          return c;
+        });
       }
       tick.controller_cpu_ms = ThreadCpuMs() - cpu_start_ms;
     } else {

@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "controller/attitude_controller.h"
+#include "controller/guidance.h"
 #include "controller/linear_mpc.h"
 #include "controller/position_pid.h"
 #include "controller/safety_monitor.h"
@@ -132,9 +133,7 @@ class FlightLoop {
   bool use_mpc_;
   EstimateFeed* feed_;
   std::int64_t latency_steps_{0};
-  controller::SafetyMonitor monitor_;
-  double hold_z_m_{0.0};                 // the altitude held while the filter re-initialises
-  std::int64_t landing_start_ns_{0};     // the monitor's landing began
+  controller::Guidance guidance_;        // the safety monitor and its hold and landing
   std::int64_t touchdown_ns_{-1};        // … and the vehicle has rested since
   std::int64_t paused_ns_{0};            // the mission's clock stood still this long
   std::deque<sim::PendingFrame> in_flight_;  // frames formed or forming, before their stamp
