@@ -92,18 +92,26 @@ murk_test(drivers/euroc_dataset_test.cc LIBS murk_drivers opencv_imgcodecs)
 murk_test(estimator/reorder_buffer_test.cc LIBS murk_estimator)
 murk_test(estimator/filter_session_test.cc LIBS murk_estimator)
 murk_test(scenarios/replay_test.cc LIBS murk_scenarios)
-# Real datasets (EuRoC) live outside the repository.
-if(EXISTS "${CMAKE_SOURCE_DIR}/../shared/data")
-  set(murk_default_data "${CMAKE_SOURCE_DIR}/../shared/data")
+# Real datasets (EuRoC, the RealSense walk) live outside the repository:
+# in MURK_DATA_DIR (-DMURK_DATA_DIR=, or the environment's when first
+# configured), else ../shared/data beside the checkout.  Without them the
+# real-data tests report themselves skipped.
+if(DEFINED ENV{MURK_DATA_DIR})
+  set(murk_default_data "$ENV{MURK_DATA_DIR}")
 else()
-  set(murk_default_data "/work/shared/data")
+  set(murk_default_data "${CMAKE_SOURCE_DIR}/../shared/data")
 endif()
 set(MURK_DATA_DIR "${murk_default_data}" CACHE PATH "real datasets for the tests (euroc_v1_01_micro, …)")
+if(NOT IS_DIRECTORY "${MURK_DATA_DIR}/euroc_v1_01_micro")
+  message(STATUS "murk: no real datasets in ${MURK_DATA_DIR}: the real-data tests will be skipped (set MURK_DATA_DIR)")
+endif()
 target_compile_definitions(scenarios_replay_test PRIVATE MURK_DATA_DIR="${MURK_DATA_DIR}")
 add_test(NAME tools.replay_report COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/replay_report_test.sh"
          $<TARGET_FILE:murk> "${MURK_DATA_DIR}")
 add_test(NAME tools.vibration_replay COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/vibration_replay_test.sh"
          $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}" "${MURK_DATA_DIR}")
+# Without the data these say so and exit 77: ctest reports them skipped.
+set_tests_properties(tools.replay_report tools.vibration_replay PROPERTIES SKIP_RETURN_CODE 77)
 add_test(NAME tools.fidelity COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/fidelity_test.sh"
          $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}" "${MURK_DATA_DIR}")
 # Camera calibration (tools/calibrate/): models, target files and synthetic
@@ -139,6 +147,6 @@ if(MURK_HAVE_ROS1)
     add_test(NAME drivers.ros_node_${bag} COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/drivers/ros_node_test.sh" ${bag}
              $<TARGET_FILE:murk_ros> $<TARGET_FILE:euroc_to_bag> $<TARGET_FILE:murk> "${CMAKE_SOURCE_DIR}"
              "${MURK_DATA_DIR}")
-    set_tests_properties(drivers.ros_node_${bag} PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE)
+    set_tests_properties(drivers.ros_node_${bag} PROPERTIES TIMEOUT 150 RUN_SERIAL TRUE SKIP_RETURN_CODE 77)
   endforeach()
 endif()

@@ -7,9 +7,14 @@
 # the vehicle stands still), or `sim`, recorded from a short half-resolution
 # mine_dust flight (murk run --record bag: both cameras, take-off and climb).
 #   ros_node_test.sh euroc|sim MURK_ROS EUROC_TO_BAG MURK SOURCE_DIR DATA_DIR
-# Everything it starts is stopped by PID on exit.
+# Everything it starts is stopped by PID on exit.  Without the EuRoC clip
+# the euroc case says it skipped (exit 77, ctest's SKIP_RETURN_CODE).
 set -euo pipefail
-source_kind="$1" node="$2" convert="$3" murk="$4" src="$5" data="${6:-${MURK_DATA_DIR:-/work/shared/data}}"
+source_kind="$1" node="$2" convert="$3" murk="$4" src="$5" data="${6:-${MURK_DATA_DIR:-$5/../shared/data}}"
+if [ "$source_kind" = euroc ] && [ ! -d "$data/euroc_v1_01_micro" ]; then
+  echo "skipped: $data/euroc_v1_01_micro not found (set MURK_DATA_DIR)"
+  exit 77
+fi
 tmp="$(mktemp -d)"
 pids=()
 cleanup() {

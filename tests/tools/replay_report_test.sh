@@ -10,7 +10,7 @@
 #   replay_report_test.sh MURK DATA_DIR
 set -u
 murk="$1" data="$2/realsense_handheld_25s"
-[ -d "$data" ] || { echo "skipped: $data not found (set MURK_DATA_DIR)"; exit 0; }
+[ -d "$data" ] || { echo "skipped: $data not found (set MURK_DATA_DIR)"; exit 77; }
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 failures=0 passed=0
 check() { # name, then a command that succeeds when the behaviour holds

@@ -13,7 +13,7 @@
 #   vibration_replay_test.sh MURK_BINARY SOURCE_DIR DATA_DIR
 set -u
 murk="$1"; src="$2"; euroc="$3/euroc_v1_01_micro"
-[ -d "$euroc" ] || { echo "skipped: $euroc not found (set MURK_DATA_DIR)"; exit 0; }
+[ -d "$euroc" ] || { echo "skipped: $euroc not found (set MURK_DATA_DIR)"; exit 77; }
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 "$murk" run "$src/scenarios/mine_dust.yaml" --set-file "$src/tests/data/half_resolution.yaml" --set duration_s=25 \
   --set output.video=false --set output.frames_every_s=0 --set sensors.imu_vibration.enabled=false --seed 2 \
