@@ -6,16 +6,6 @@
 
 namespace murk::controller {
 
-double YawOf(const Eigen::Quaterniond& q) {
-  return std::atan2(2.0 * (q.w() * q.z() + q.x() * q.y()),
-                    1.0 - 2.0 * (q.y() * q.y() + q.z() * q.z()));
-}
-
-double TiltOf(const Eigen::Quaterniond& q) {
-  const double cos_tilt = (q.toRotationMatrix() * Eigen::Vector3d::UnitZ()).z();
-  return std::acos(std::clamp(cos_tilt, -1.0, 1.0));
-}
-
 namespace {
 double WrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 }  // namespace

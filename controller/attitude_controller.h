@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "controller/mixer.h"
+#include "models/geometry.h"
 #include "models/params.h"
 #include "models/messages.h"
 #include "models/vehicle_spec.h"
@@ -53,10 +54,5 @@ class AttitudeController {
   Mixer mixer_;
   double yaw_setpoint_rad_{0.0};
 };
-
-/// ZYX Euler yaw of a B→W rotation, rad in (−π, π].
-double YawOf(const Eigen::Quaterniond& q_W_B);
-/// Tilt: the angle between B's z axis and W's z axis, rad.
-double TiltOf(const Eigen::Quaterniond& q_W_B);
 
 }  // namespace murk::controller

@@ -49,6 +49,7 @@
 #include "estimator/estimator_params.h"
 #include "estimator/filter_session.h"
 #include "models/config.h"
+#include "models/geometry.h"
 #include "models/vehicle_spec.h"
 
 namespace murk::drivers {
@@ -207,7 +208,7 @@ class Node : private estimator::SessionSink {
     const auto& p = m->pose;
     const Eigen::Quaterniond q(p.orientation.w, p.orientation.x, p.orientation.y, p.orientation.z);
     goal_ = std::make_unique<HoverAt>(Eigen::Vector3d(p.position.x, p.position.y, p.position.z),
-                                      controller::YawOf(q.normalized()));
+                                      YawOf(q.normalized()));
     ROS_INFO("murk_ros: new goal %.2f %.2f %.2f", p.position.x, p.position.y, p.position.z);
   }
 
@@ -318,7 +319,7 @@ class Node : private estimator::SessionSink {
     if (!up) return;  // no command before the filter is up
 
     const VehicleState state = session_->filter().Estimate().State();  // after a re-initialisation
-    if (!goal_) goal_ = std::make_unique<HoverAt>(state.p_W_B, controller::YawOf(state.q_W_B));
+    if (!goal_) goal_ = std::make_unique<HoverAt>(state.p_W_B, YawOf(state.q_W_B));
     const AttitudeThrustCommand c = guidance_.Command(t, state, [&] { return mpc_.Update(*goal_, 0.0, state, dt); });
     sensor_msgs::Joy j;
     j.header.stamp = RosTime(t);

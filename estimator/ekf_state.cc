@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "estimator/so3.h"
+#include "models/geometry.h"
 
 namespace murk::estimator {
 namespace {

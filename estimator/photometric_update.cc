@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "estimator/propagation.h"
-#include "estimator/so3.h"
+#include "models/geometry.h"
 #include "estimator/state_helper.h"
 
 namespace murk::estimator {

@@ -33,10 +33,4 @@ CameraCalibration BelievedCalibration(const CameraCalibration& truth, const Came
   return c;
 }
 
-double RotationBetweenDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  // The angle of aᵀ·b: cos θ = (tr − 1)/2.
-  const double c = std::clamp(0.5 * ((a.transpose() * b).trace() - 1.0), -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
-}
-
 }  // namespace murk

@@ -98,7 +98,4 @@ struct CalibrationErrorParams {
 /// The camera `truth` believed with `error` (CameraCalibrationError's rules).
 CameraCalibration BelievedCalibration(const CameraCalibration& truth, const CameraCalibrationError& error);
 
-/// The rotation between two mounts' R_B_C, in degrees.
-double RotationBetweenDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
-
 }  // namespace murk

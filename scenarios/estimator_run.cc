@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "controller/attitude_controller.h"
+#include "models/geometry.h"
 #include "scenarios/estimator_files.h"
 #include "scenarios/trajectory_metrics.h"
 
@@ -17,7 +17,7 @@ constexpr std::size_t kMaxPendingFrames = 16;
 
 EstimatorRun::EstimatorRun(const Scenario& scenario, const VehicleState& start, const std::filesystem::path& folder)
     : session_(scenario.params.estimator, scenario.BelievedRig(), scenario.BelievedImu(), start.p_W_B,
-               controller::YawOf(start.q_W_B)),
+               YawOf(start.q_W_B)),
       score_([this](std::int64_t t_ns) { return TruthAt(t_ns); }, 0),
       files_(folder, score_),
       believed_imu_(scenario.BelievedImu()),

@@ -41,12 +41,6 @@ Json ImuNoiseJson(const ImuNoiseParams& n) {
 
 }  // namespace
 
-double TiltBetweenDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  const Eigen::Vector3d ga = a.conjugate() * Eigen::Vector3d::UnitZ();
-  const Eigen::Vector3d gb = b.conjugate() * Eigen::Vector3d::UnitZ();
-  return std::atan2(ga.cross(gb).norm(), ga.dot(gb)) * 180.0 / M_PI;
-}
-
 Json EstimatorMetrics::ToJson() const {
   using murk::ToJson;
   Json m;

@@ -51,6 +51,7 @@
 
 #include "drivers/sensor_source.h"
 #include "estimator/filter_session.h"
+#include "models/geometry.h"
 #include "scenarios/trajectory_metrics.h"
 
 namespace murk {
@@ -132,8 +133,5 @@ class EstimatorScore : public estimator::SessionSink {
   int nees_count_{0};
   double latest_error_m_{NAN}, latest_nees_{NAN};
 };
-
-/// The angle between two attitudes' gravity directions in B (Rᵀ e_z), deg.
-double TiltBetweenDeg(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b);
 
 }  // namespace murk

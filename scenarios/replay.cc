@@ -9,9 +9,9 @@
 
 #include <opencv2/imgproc.hpp>
 
-#include "controller/attitude_controller.h"
 #include "estimator/filter_session.h"
 #include "models/config.h"
+#include "models/geometry.h"
 #include "scenarios/estimator_files.h"
 #include "scenarios/estimator_score.h"
 #include "scenarios/trajectory_metrics.h"
@@ -151,7 +151,7 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
   double start_yaw = 0.0;
   if (const auto g0 = TruthAt(gt, StampOf(*first))) {
     start_p = g0->state.p_W_B;
-    start_yaw = controller::YawOf(g0->state.q_W_B);
+    start_yaw = YawOf(g0->state.q_W_B);
   }
   // After a divergence reset, the in-motion re-initialisation a flight's
   // safety monitor asks for: the data go on moving.

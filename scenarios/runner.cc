@@ -18,6 +18,7 @@
 #include "drivers/euroc_recorder.h"
 #include "drivers/recording.h"
 #include "models/cpu_clock.h"
+#include "models/geometry.h"
 #include "models/serial_worker.h"
 #include "scenarios/estimator_files.h"
 #include "scenarios/estimator_run.h"
@@ -29,8 +30,6 @@
 namespace murk {
 namespace fs = std::filesystem;
 namespace {
-
-constexpr double kRadToDeg = 180.0 / M_PI;
 
 drivers::GroundTruthSample TruthOf(const GroundTruthRow& row) {
   return {row.truth.state, row.gyro_bias_rad_s, row.accel_bias_m_s2};
@@ -262,7 +261,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
         drivers::WriteEurocGroundTruthRow(gt_csv.get(), TruthOf(*ev.groundtruth));
         WriteTumRow(gt_tum.get(), s.t_ns, s.p_W_B, s.q_W_B);
         metrics.max_tilt_deg =
-            std::max(metrics.max_tilt_deg, controller::TiltOf(s.q_W_B) * kRadToDeg);
+            std::max(metrics.max_tilt_deg, Degrees(TiltOf(s.q_W_B)));
       }
       if (ev.imu) {
         const ImuSample& m = *ev.imu;
@@ -286,7 +285,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   metrics.tracking_rmse_m = error_count ? std::sqrt(sum_sq_error / error_count) : 0.0;
-  metrics.final_tilt_deg = controller::TiltOf(loop.world().State().q_W_B) * kRadToDeg;
+  metrics.final_tilt_deg = Degrees(TiltOf(loop.world().State().q_W_B));
   metrics.landed = loop.landed();
   if (loop.emergency_landed() && metrics.status == "ok") metrics.status = "emergency_landing";
   metrics.max_excursion_m = MaxExcursion(loop.trajectory(), flown);

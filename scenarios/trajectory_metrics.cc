@@ -1,4 +1,5 @@
 #include "scenarios/trajectory_metrics.h"
+#include "models/geometry.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
@@ -143,7 +144,7 @@ RelativeErrors RelativePoseErrors(const PosePairs& pairs, double delta, DeltaUni
     const Eigen::Isometry3d E = Q.inverse() * P;
     r.pairs.emplace_back(i, j);
     r.translation_m.push_back(E.translation().norm());
-    r.rotation_deg.push_back(Eigen::AngleAxisd(E.linear()).angle() * 180.0 / M_PI);
+    r.rotation_deg.push_back(Degrees(Eigen::AngleAxisd(E.linear()).angle()));
   }
   return r;
 }

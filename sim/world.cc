@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "models/geometry.h"
 #include "sim/mujoco_error.h"
 
 namespace murk::sim {
@@ -198,7 +199,7 @@ SpotLight World::Light(const std::string& name) const {
   l.on = m_->light_active[i] != 0;
   l.p_W = Eigen::Vector3d(d_->light_xpos + 3 * i);
   l.dir_W = Eigen::Vector3d(d_->light_xdir + 3 * i).normalized();
-  l.cutoff_rad = m_->light_cutoff[i] * M_PI / 180.0;
+  l.cutoff_rad = Radians(m_->light_cutoff[i]);
   l.exponent = m_->light_exponent[i];
   l.attenuation = Eigen::Vector3d(m_->light_attenuation[3 * i], m_->light_attenuation[3 * i + 1],
                                   m_->light_attenuation[3 * i + 2]);

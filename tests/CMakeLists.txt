@@ -15,6 +15,7 @@ function(murk_test source)
 endfunction()
 
 murk_test(models/config_test.cc LIBS murk_models)
+murk_test(models/geometry_test.cc LIBS murk_models)
 murk_test(sim/imu_model_test.cc LIBS murk_sim murk_fidelity)
 murk_test(sim/world_test.cc LIBS murk_sim)
 murk_test(sim/image_motion_test.cc LIBS murk_sim)
@@ -118,7 +119,7 @@ add_test(NAME tools.fidelity COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/fidelity
 # calibrations; the real EuRoC calibration images against the published
 # calibration; and the command on bad input (exit 2, one line, no folder).
 murk_test(tools/calibrate_test.cc LIBS murk_calibrate murk_models opencv_calib3d opencv_imgcodecs)
-murk_test(tools/imu_calibration_test.cc LIBS murk_calibrate murk_models murk_estimator)
+murk_test(tools/imu_calibration_test.cc LIBS murk_calibrate murk_models)
 murk_test(tools/calibrate_real_test.cc LIBS murk_calibrate murk_drivers nlohmann_json::nlohmann_json)
 murk_test(tools/sensor_statistics_test.cc LIBS murk_fidelity)
 target_compile_definitions(tools_calibrate_real_test PRIVATE MURK_DATA_DIR="${MURK_DATA_DIR}")

@@ -18,7 +18,7 @@ add_library(murk_calibrate STATIC calibrate/target.cc calibrate/image_set.cc cal
             calibrate/imu_noise_command.cc)
 target_include_directories(murk_calibrate PUBLIC "${view}")
 target_link_libraries(murk_calibrate PUBLIC murk_models Ceres::ceres opencv_core
-                      PRIVATE murk_drivers murk_estimator murk_fidelity murk_python_script apriltag::apriltag opencv_imgproc opencv_imgcodecs
+                      PRIVATE murk_drivers murk_fidelity murk_python_script apriltag::apriltag opencv_imgproc opencv_imgcodecs
                               opencv_calib3d nlohmann_json::nlohmann_json yaml-cpp)
 
 # Sensor statistics (murk fidelity, murk calibrate imu-noise).

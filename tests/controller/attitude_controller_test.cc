@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "models/geometry.h"
 #include "sim/world.h"
 
 namespace murk::controller {

@@ -13,7 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "estimator/so3.h"
+#include "models/geometry.h"
 #include "jacobian_check.h"
 
 namespace murk::estimator {

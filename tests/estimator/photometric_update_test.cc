@@ -9,7 +9,7 @@
 #include <cmath>
 
 #include "estimator/propagation.h"
-#include "estimator/so3.h"
+#include "models/geometry.h"
 #include "jacobian_check.h"
 
 namespace murk::estimator {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "estimator/ekf.h"
-#include "estimator/so3.h"
+#include "models/geometry.h"
 #include "jacobian_check.h"
 
 namespace murk::estimator {

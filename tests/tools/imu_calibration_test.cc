@@ -9,14 +9,12 @@
 #include <functional>
 #include <random>
 
-#include "estimator/so3.h"
+#include "models/geometry.h"
 #include "models/params.h"
 #include "tools/calibrate/imu_calibration.h"
 
 namespace murk::calibrate {
 namespace {
-
-using estimator::ExpQ;
 
 double AngleBetween(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
   return Eigen::AngleAxisd(a.conjugate() * b).angle();
@@ -102,7 +100,7 @@ TEST(CalibrateCameraImu, RecoversRotationOffsetAndBias) {
     const Synthetic s = MakeSynthetic(t_d, 0.0005, RigRate);
     const ImuCalibration c = CalibrateCameraImu(s.camera, s.imu, "synthetic");
     const double rotation_error_deg =
-        Eigen::AngleAxisd(s.R_B_C.transpose() * c.R_B_C).angle() * 180.0 / M_PI;
+        Degrees(Eigen::AngleAxisd(s.R_B_C.transpose() * c.R_B_C).angle());
     EXPECT_LT(rotation_error_deg, 0.02) << "t_d " << t_d;
     EXPECT_NEAR(c.time_offset_s, t_d, 1e-4);
     EXPECT_NEAR(c.correlation_offset_s, t_d, 2e-3);  // the first guess
@@ -123,7 +121,7 @@ TEST(CalibrateCameraImu, DropsWrongPoses) {
   for (std::size_t k = 50; k < s.camera.size(); k += 97) s.camera[k].q_T_C = s.camera[k].q_T_C * ExpQ({0.17, 0, 0});
   const ImuCalibration c = CalibrateCameraImu(s.camera, s.imu, "synthetic");
   EXPECT_GT(c.pairs_dropped, 0);
-  EXPECT_LT(Eigen::AngleAxisd(s.R_B_C.transpose() * c.R_B_C).angle() * 180.0 / M_PI, 0.03);
+  EXPECT_LT(Degrees(Eigen::AngleAxisd(s.R_B_C.transpose() * c.R_B_C).angle()), 0.03);
   EXPECT_NEAR(c.time_offset_s, 0.004, 2e-4);
 }
 

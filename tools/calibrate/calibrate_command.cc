@@ -20,6 +20,7 @@
 
 #include "drivers/euroc_dataset.h"
 #include "drivers/kalibr_yaml.h"
+#include "models/geometry.h"
 #include "models/output_folder.h"
 #include "models/params.h"
 #include "tools/calibrate/image_set.h"
@@ -144,7 +145,7 @@ void CheckOrientations(const CameraViews& v, const OpenCvCalibration& ocv, const
   std::vector<Eigen::Matrix3d> distinct;
   for (const Eigen::Isometry3d& T : ocv.T_C_T) {
     const bool known = std::any_of(distinct.begin(), distinct.end(), [&](const Eigen::Matrix3d& R) {
-      return Eigen::AngleAxisd(R.transpose() * T.linear()).angle() < 5.0 * M_PI / 180.0;
+      return Eigen::AngleAxisd(R.transpose() * T.linear()).angle() < Radians(5.0);
     });
     if (!known) distinct.push_back(T.linear());
   }
@@ -533,9 +534,9 @@ int CalibrateStereo(const CalibrateOptions& o) {
   // T_C0_C1 and its 1σ: angle-axis [deg], translation and baseline [m].
   const Eigen::Isometry3d& T = s.T_C0_C[1];
   const Eigen::AngleAxisd aa(T.linear());
-  const Eigen::Vector3d rotation_deg = aa.angle() * aa.axis() * 180.0 / M_PI;
+  const Eigen::Vector3d rotation_deg = Degrees(aa.angle()) * aa.axis();
   const Eigen::Matrix<double, 6, 6>& E = s.covariance_T_C0_C[1];
-  const Eigen::Vector3d rotation_sigma_deg = E.topLeftCorner<3, 3>().diagonal().cwiseSqrt() * 180.0 / M_PI;
+  const Eigen::Vector3d rotation_sigma_deg = E.topLeftCorner<3, 3>().diagonal().cwiseSqrt() * Degrees(1.0);
   const Eigen::Vector3d t = T.translation(), t_sigma = E.bottomRightCorner<3, 3>().diagonal().cwiseSqrt();
   const double baseline = t.norm();
   const double baseline_sigma = std::sqrt((t / baseline).dot(E.bottomRightCorner<3, 3>() * (t / baseline)));
@@ -565,7 +566,7 @@ int CalibrateStereo(const CalibrateOptions& o) {
   j["T_cam0_cam1"] = M;
   j["rotation_deg"] = {rotation_deg.x(), rotation_deg.y(), rotation_deg.z()};
   j["rotation_sigma_deg"] = {rotation_sigma_deg.x(), rotation_sigma_deg.y(), rotation_sigma_deg.z()};
-  j["rotation_angle_deg"] = aa.angle() * 180.0 / M_PI;
+  j["rotation_angle_deg"] = Degrees(aa.angle());
   j["translation_m"] = {t.x(), t.y(), t.z()};
   j["translation_sigma_m"] = {t_sigma.x(), t_sigma.y(), t_sigma.z()};
   j["baseline_m"] = baseline;
@@ -576,7 +577,7 @@ int CalibrateStereo(const CalibrateOptions& o) {
     T_ref = r0->mount.T_B_C().inverse() * r1->mount.T_B_C();
     j["reference_baseline_m"] = T_ref->translation().norm();
     j["reference_translation_m"] = {T_ref->translation().x(), T_ref->translation().y(), T_ref->translation().z()};
-    j["reference_rotation_error_deg"] = Eigen::AngleAxisd(T_ref->linear().transpose() * T.linear()).angle() * 180.0 / M_PI;
+    j["reference_rotation_error_deg"] = Degrees(Eigen::AngleAxisd(T_ref->linear().transpose() * T.linear()).angle());
   }
   WriteText(out.dir() / "calibration.json", j.dump(2) + "\n");
   WriteText(out.dir() / "views.csv", views_csv);
@@ -591,14 +592,14 @@ int CalibrateStereo(const CalibrateOptions& o) {
   }
   std::printf("T_%s_%s: rotation [%.4f %.4f %.4f] deg (1 sigma %.4f %.4f %.4f), angle %.4f deg\n", v0.camera.c_str(),
               v1.camera.c_str(), rotation_deg.x(), rotation_deg.y(), rotation_deg.z(), rotation_sigma_deg.x(),
-              rotation_sigma_deg.y(), rotation_sigma_deg.z(), aa.angle() * 180.0 / M_PI);
+              rotation_sigma_deg.y(), rotation_sigma_deg.z(), Degrees(aa.angle()));
   std::printf("  translation [%.5f %.5f %.5f] m (1 sigma %.5f %.5f %.5f)\n", t.x(), t.y(), t.z(), t_sigma.x(),
               t_sigma.y(), t_sigma.z());
   std::printf("  baseline %.5f m +- %.5f", baseline, baseline_sigma);
   if (T_ref) {
     const Eigen::AngleAxisd d(T_ref->linear().transpose() * T.linear());
     std::printf("   reference %.5f m (difference %+.2f mm, rotation %.3f deg)", T_ref->translation().norm(),
-                1000 * (baseline - T_ref->translation().norm()), d.angle() * 180.0 / M_PI);
+                1000 * (baseline - T_ref->translation().norm()), Degrees(d.angle()));
   }
   std::printf("\n  %zu frames (%d synchronised), RMS %.4f px, %d iterations%s\n", p.T_C0_T.size(), pairs, s.rms_px,
               s.iterations, s.converged ? "" : " (not converged)");
@@ -699,8 +700,8 @@ int CalibrateImu(const CalibrateOptions& o) {
   T_BS.linear() = c.R_B_C;
   T_BS.translation() = p_B_C;
   const CameraMount mount = drivers::MountFromTransform(T_BS);
-  const Eigen::Vector3d rpy_deg = mount.rotation_rpy_rad * 180.0 / M_PI;
-  const Eigen::Vector3d sigma_deg = c.rotation_sigma_rad * 180.0 / M_PI;
+  const Eigen::Vector3d rpy_deg = mount.rotation_rpy_rad * Degrees(1.0);
+  const Eigen::Vector3d sigma_deg = c.rotation_sigma_rad * Degrees(1.0);
   ordered_json R = ordered_json::array();
   for (int r = 0; r < 3; ++r) R.push_back({c.R_B_C(r, 0), c.R_B_C(r, 1), c.R_B_C(r, 2)});
   ordered_json j = {{"camera", camera},
@@ -727,7 +728,7 @@ int CalibrateImu(const CalibrateOptions& o) {
                     {"converged", c.converged}};
   std::optional<double> rotation_error_deg;
   if (ref) {
-    rotation_error_deg = Eigen::AngleAxisd(ref->mount.T_B_C().linear().transpose() * c.R_B_C).angle() * 180.0 / M_PI;
+    rotation_error_deg = Degrees(Eigen::AngleAxisd(ref->mount.T_B_C().linear().transpose() * c.R_B_C).angle());
     j["reference"] = {{"file", o.references[0]},
                       {"rotation_rpy_rad", {ref->mount.rotation_rpy_rad.x(), ref->mount.rotation_rpy_rad.y(),
                                             ref->mount.rotation_rpy_rad.z()}},
@@ -764,7 +765,7 @@ int CalibrateImu(const CalibrateOptions& o) {
               sigma_deg.y(), sigma_deg.z());
   std::printf("                    gyro bias [%.5f %.5f %.5f] rad/s\n", c.gyro_bias.x(), c.gyro_bias.y(), c.gyro_bias.z());
   if (ref) {
-    const Eigen::Vector3d r = ref->mount.rotation_rpy_rad * 180.0 / M_PI;
+    const Eigen::Vector3d r = ref->mount.rotation_rpy_rad * Degrees(1.0);
     std::printf("  reference         time offset %+8.3f ms            rotation rpy [%.4f %.4f %.4f] deg\n",
                 1e3 * ref->mount.time_offset_s, r.x(), r.y(), r.z());
     std::printf("  murk - reference  time offset %+8.3f ms            rotation %.4f deg\n",

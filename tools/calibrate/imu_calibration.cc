@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "estimator/so3.h"
+#include "models/geometry.h"
 #include "models/params.h"
 
 namespace murk::calibrate {
@@ -144,7 +144,7 @@ ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, 
     const double dt = 1e-9 * static_cast<double>(frames[k + 1].s_ns - frames[k].s_ns);
     if (dt > params.max_gap_s) continue;
     const Eigen::Quaterniond dq = frames[k].q_T_C.conjugate() * frames[k + 1].q_T_C;
-    rates.push_back({0.5 * (gyro.Seconds(frames[k].s_ns) + gyro.Seconds(frames[k + 1].s_ns)), estimator::LogQ(dq) / dt, k});
+    rates.push_back({0.5 * (gyro.Seconds(frames[k].s_ns) + gyro.Seconds(frames[k + 1].s_ns)), LogQ(dq) / dt, k});
   }
   if (rates.size() < 10)
     throw ConfigError(what + ": " + std::to_string(rates.size()) +
@@ -261,7 +261,7 @@ ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, 
       covariance.GetCovarianceBlock(bias, bias, C_b.data());
       const double s2 = sum / std::max(1, 3 * n - 7);
       // δθ about B's axes = J_l(aa)·δaa, the left Jacobian J_l(φ) = J_r(φ)ᵀ.
-      const Eigen::Matrix3d J = estimator::RightJacobian(Eigen::Vector3d(aa[0], aa[1], aa[2])).transpose();
+      const Eigen::Matrix3d J = RightJacobian(Eigen::Vector3d(aa[0], aa[1], aa[2])).transpose();
       out.rotation_sigma_rad = (s2 * J * C_aa * J.transpose()).diagonal().cwiseSqrt();
       out.time_offset_sigma_s = std::sqrt(s2 * C_t);
       out.gyro_bias_sigma = (s2 * C_b).diagonal().cwiseSqrt();
