@@ -94,15 +94,13 @@ murk_test(estimator/reorder_buffer_test.cc LIBS murk_estimator)
 murk_test(estimator/filter_session_test.cc LIBS murk_estimator)
 murk_test(scenarios/replay_test.cc LIBS murk_scenarios)
 # Real datasets (EuRoC, the RealSense walk) live outside the repository:
-# in MURK_DATA_DIR (-DMURK_DATA_DIR=, or the environment's when first
-# configured), else ../shared/data beside the checkout.  Without them the
-# real-data tests report themselves skipped.
+# in MURK_DATA_DIR (-DMURK_DATA_DIR=, or the environment's at configure
+# time, which wins over the cache), else ../shared/data beside the
+# checkout.  Without them the real-data tests report themselves skipped.
+set(MURK_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "real datasets for the tests (euroc_v1_01_micro, …)")
 if(DEFINED ENV{MURK_DATA_DIR})
-  set(murk_default_data "$ENV{MURK_DATA_DIR}")
-else()
-  set(murk_default_data "${CMAKE_SOURCE_DIR}/../shared/data")
+  set(MURK_DATA_DIR "$ENV{MURK_DATA_DIR}" CACHE PATH "real datasets for the tests (euroc_v1_01_micro, …)" FORCE)
 endif()
-set(MURK_DATA_DIR "${murk_default_data}" CACHE PATH "real datasets for the tests (euroc_v1_01_micro, …)")
 if(NOT IS_DIRECTORY "${MURK_DATA_DIR}/euroc_v1_01_micro")
   message(STATUS "murk: no real datasets in ${MURK_DATA_DIR}: the real-data tests will be skipped (set MURK_DATA_DIR)")
 endif()
@@ -125,6 +123,7 @@ murk_test(tools/sensor_statistics_test.cc LIBS murk_fidelity)
 target_compile_definitions(tools_calibrate_real_test PRIVATE MURK_DATA_DIR="${MURK_DATA_DIR}")
 add_test(NAME tools.calibrate_cli COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/tools/calibrate_cli_test.sh"
          $<TARGET_FILE:murk> "${MURK_DATA_DIR}")
+set_tests_properties(tools.calibrate_cli PROPERTIES SKIP_RETURN_CODE 77)
 # The heated AprilGrid in simulation (scenarios/calib_target.yaml): both
 # cameras' rendered images of it show most tags to the detector; and
 # calibrate stereo and imu on recordings of it find the truth.

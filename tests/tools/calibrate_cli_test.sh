@@ -4,6 +4,8 @@
 #   calibrate_cli_test.sh MURK_BINARY DATA_DIR
 set -u
 murk="$1"; data="$2/euroc_calib_aprilgrid"
+# The bad cases damage copies of the real AprilGrid set: without it, skipped.
+[ -d "$data" ] || { echo "skipped: $data not found (set MURK_DATA_DIR)"; exit 77; }
 tmp="$(mktemp -d)"; trap 'rm -rf "$tmp"' EXIT
 failures=0 passed=0
 

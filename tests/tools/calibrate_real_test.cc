@@ -70,6 +70,7 @@ int TagCount(const Detection& d) {
 // saddle test, 3 corners of the plain images of cam0 lay 3.9–6.4 px off,
 // inside a grid square (31.jpg among them).
 TEST(CalibrateReal, GrowingTheWhiteFindsTheTagsTouchingTheGridSquares) {
+  if (!fs::is_directory(kData)) GTEST_SKIP() << kData << " not found (set MURK_DATA_DIR)";
   const Target target = ReadTarget((kData / "target.yaml").string());
   DetectionParams plain, grown_only;
   plain.apriltag_white_growth_px = {0};
@@ -93,7 +94,7 @@ TEST(CalibrateReal, GrowingTheWhiteFindsTheTagsTouchingTheGridSquares) {
 }
 
 TEST(CalibrateReal, EurocIntrinsicsMatchThePublishedCalibration) {
-  ASSERT_TRUE(fs::is_directory(kData)) << kData << " missing";
+  if (!fs::is_directory(kData)) GTEST_SKIP() << kData << " not found (set MURK_DATA_DIR)";
   for (const std::string camera : {"cam0", "cam1"}) {
     CalibrateOptions o;
     o.dataset = kData.string();
@@ -115,7 +116,7 @@ TEST(CalibrateReal, EurocIntrinsicsMatchThePublishedCalibration) {
 }
 
 TEST(CalibrateReal, EurocStereoBaselineMatchesThePublishedCalibration) {
-  ASSERT_TRUE(fs::is_directory(kData)) << kData << " missing";
+  if (!fs::is_directory(kData)) GTEST_SKIP() << kData << " not found (set MURK_DATA_DIR)";
   CalibrateOptions o;
   o.dataset = kData.string();
   o.cameras = {"cam0", "cam1"};
