@@ -48,6 +48,7 @@
 #include "drivers/ros_messages.h"
 #include "estimator/estimator_params.h"
 #include "estimator/filter_session.h"
+#include "estimator/reorder_buffer.h"
 #include "models/config.h"
 #include "models/geometry.h"
 #include "models/vehicle_spec.h"
@@ -143,7 +144,8 @@ class Node : private estimator::SessionSink {
         rig_(rig),
         vehicle_(params.control.vehicle.path.empty() ? VehicleSpec{} : LoadVehicleSpec(params.control.vehicle.path)),
         mpc_(params.control.mpc, vehicle_),
-        guidance_(params.control.safety, vehicle_) {
+        guidance_(params.control.safety, vehicle_),
+        before_start_(ToNanoseconds(params.reorder_window_s)) {
     roles_.resize(rig_.cameras.size());
     odometry_pub_ = nh.advertise<nav_msgs::Odometry>(params_.topics.odometry, 100);
     tf_pub_ = nh.advertise<tf2_msgs::TFMessage>("/tf", 100);
@@ -243,16 +245,26 @@ class Node : private estimator::SessionSink {
     return true;
   }
 
-  // Into the session once the filter has started (the messages before are
-  // dropped).
+  // Into the session once the filter has started.  Before, in stamp order
+  // through the same window (a late image may start the filter, and the IMU
+  // samples stamped after it must still follow it); the messages stamped
+  // before the start are dropped.
   void Accept(SensorMessage msg) {
-    if (!StartFilter(StampOf(msg))) return;
-    if (std::holds_alternative<ImuSample>(msg)) ++imu_count_;
-    else ++frames_[static_cast<std::size_t>(IndexOf(std::get<Image>(msg).camera))];
-    session_->Push(std::move(msg));
+    if (session_) {
+      session_->Push(std::move(msg));
+      return;
+    }
+    before_start_.Push(std::move(msg));
+    while (std::optional<SensorMessage> m = before_start_.Pop(/*flush=*/session_ != nullptr))
+      if (session_ || StartFilter(StampOf(*m))) session_->Push(std::move(*m));
   }
 
-  // The session's sink: odometry out, the control tick on IMU stamps.
+  // The session's sink: the counts of what the filter was given, odometry
+  // out, the control tick on IMU stamps.
+  void OnMessage(const SensorMessage& m, const estimator::Ekf&) override {
+    if (std::holds_alternative<ImuSample>(m)) ++imu_count_;
+    else ++frames_[static_cast<std::size_t>(IndexOf(std::get<Image>(m).camera))];
+  }
   void OnEstimate(const Odometry& o, const estimator::Ekf&) override { PublishOdometry(o); }
   void OnImu(const ImuSample& s, const estimator::Ekf&) override {
     if (s.t_ns - last_tick_ns_ >= ToNanoseconds(1.0 / params_.control.rate_hz)) ControlTick(s.t_ns);
@@ -371,6 +383,7 @@ class Node : private estimator::SessionSink {
   VehicleSpec vehicle_;
   controller::LinearMpc mpc_;
   controller::Guidance guidance_;
+  estimator::ReorderBuffer before_start_;  // messages before the filter starts, in stamp order
   std::unique_ptr<estimator::FilterSession> session_;
   std::unique_ptr<controller::Trajectory> goal_;
   std::vector<std::optional<CameraId>> roles_;  // per rig camera, from its first image

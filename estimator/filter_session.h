@@ -38,7 +38,8 @@ class SessionSink {
   /// An IMU sample the filter has taken (initialised or not).
   virtual void OnImu(const ImuSample& /*sample*/, const Ekf& /*filter*/) {}
   virtual void OnEvent(const FilterEvent& /*event*/) {}
-  /// A processed frame (`filter` as the frame's update left it).
+  /// A processed frame (`filter` as the updates of the message that
+  /// processed it left it: an IMU sample may process two frames).
   virtual void OnReport(const FrameReport& /*report*/, const Ekf& /*filter*/) {}
 };
 

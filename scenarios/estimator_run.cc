@@ -95,23 +95,14 @@ void EstimatorRun::OnReport(const estimator::FrameReport& r, const estimator::Ek
   if (std::isfinite(score_.latest_error_m())) latest_error_m_.store(score_.latest_error_m(), std::memory_order_relaxed);
 }
 
-// Ground truth at t_ns: position and biases linear, attitude slerped
-// between the IMU ticks around it.
+// Ground truth at t_ns, between the IMU ticks around it.
 std::optional<drivers::GroundTruthSample> EstimatorRun::TruthAt(std::int64_t t_ns) const {
   for (std::size_t k = 1; k < recent_truth_.size(); ++k) {
     const GroundTruthRow& a = recent_truth_[k - 1];
     const GroundTruthRow& b = recent_truth_[k];
     if (a.truth.state.t_ns > t_ns || t_ns > b.truth.state.t_ns) continue;
-    const double s = static_cast<double>(t_ns - a.truth.state.t_ns) /
-                     static_cast<double>(std::max<std::int64_t>(1, b.truth.state.t_ns - a.truth.state.t_ns));
-    drivers::GroundTruthSample g;
-    g.state = a.truth.state;
-    g.state.t_ns = t_ns;
-    g.state.q_W_B = a.truth.state.q_W_B.slerp(s, b.truth.state.q_W_B);
-    g.state.p_W_B = a.truth.state.p_W_B + s * (b.truth.state.p_W_B - a.truth.state.p_W_B);
-    g.gyro_bias = a.gyro_bias_rad_s + s * (b.gyro_bias_rad_s - a.gyro_bias_rad_s);
-    g.accel_bias = a.accel_bias_m_s2 + s * (b.accel_bias_m_s2 - a.accel_bias_m_s2);
-    return g;
+    return TruthBetween({a.truth.state, a.gyro_bias_rad_s, a.accel_bias_m_s2},
+                        {b.truth.state, b.gyro_bias_rad_s, b.accel_bias_m_s2}, t_ns);
   }
   return std::nullopt;
 }

@@ -41,6 +41,19 @@ Json ImuNoiseJson(const ImuNoiseParams& n) {
 
 }  // namespace
 
+drivers::GroundTruthSample TruthBetween(const drivers::GroundTruthSample& a, const drivers::GroundTruthSample& b,
+                                        std::int64_t t_ns) {
+  const double s = static_cast<double>(t_ns - a.state.t_ns) /
+                   static_cast<double>(std::max<std::int64_t>(1, b.state.t_ns - a.state.t_ns));
+  drivers::GroundTruthSample g = a;
+  g.state.t_ns = t_ns;
+  g.state.p_W_B = a.state.p_W_B + s * (b.state.p_W_B - a.state.p_W_B);
+  g.state.q_W_B = a.state.q_W_B.slerp(s, b.state.q_W_B);
+  g.gyro_bias = a.gyro_bias + s * (b.gyro_bias - a.gyro_bias);
+  g.accel_bias = a.accel_bias + s * (b.accel_bias - a.accel_bias);
+  return g;
+}
+
 Json EstimatorMetrics::ToJson() const {
   using murk::ToJson;
   Json m;

@@ -84,6 +84,11 @@ struct EstimatorMetrics {
   nlohmann::ordered_json ToJson() const;
 };
 
+/// The truth at t_ns between samples a and b (a.t ≤ t ≤ b.t): position and
+/// biases linear, attitude slerped; the rest a's.
+drivers::GroundTruthSample TruthBetween(const drivers::GroundTruthSample& a, const drivers::GroundTruthSample& b,
+                                        std::int64_t t_ns);
+
 /// The scorer: a session sink that keeps the estimate and compares it with
 /// the truth the host gives.  Add it before the sinks that read its
 /// latest_*().

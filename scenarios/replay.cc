@@ -29,14 +29,7 @@ std::optional<drivers::GroundTruthSample> TruthAt(const std::vector<drivers::Gro
   if (b == gt.end()) return std::nullopt;
   if (b->state.t_ns == t) return *b;
   if (b == gt.begin()) return std::nullopt;
-  const auto a = b - 1;
-  const double s = static_cast<double>(t - a->state.t_ns) / static_cast<double>(b->state.t_ns - a->state.t_ns);
-  drivers::GroundTruthSample r = *a;
-  r.state.t_ns = t;
-  r.state.p_W_B = a->state.p_W_B + s * (b->state.p_W_B - a->state.p_W_B);
-  r.state.q_W_B = a->state.q_W_B.slerp(s, b->state.q_W_B);
-  r.gyro_bias = a->gyro_bias + s * (b->gyro_bias - a->gyro_bias);
-  return r;
+  return TruthBetween(*(b - 1), *b, t);
 }
 
 // Sample frames for the report: every kFrameEvery_s of data, per camera,
@@ -153,12 +146,6 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     start_p = g0->state.p_W_B;
     start_yaw = YawOf(g0->state.q_W_B);
   }
-  // After a divergence reset, the in-motion re-initialisation a flight's
-  // safety monitor asks for: the data go on moving.
-  estimator::SessionOptions options;
-  options.reinitialize_after_reset = true;
-  estimator::FilterSession session(params.estimator, dataset.calibration().rig, dataset.calibration().imu, start_p,
-                                   start_yaw, options);
   nlohmann::ordered_json m;
   {
     ReplayParams written = params;
@@ -169,6 +156,13 @@ nlohmann::ordered_json RunReplay(drivers::SensorSource& dataset, const std::stri
     for (const drivers::GroundTruthSample& g : gt) score.AddTruth(g.state);
     EstimatorFiles files(partial, score);
     SampleFrames frames(partial, t0_ns, params.estimator.ekf.patch);
+    // After a divergence reset, the in-motion re-initialisation a flight's
+    // safety monitor asks for: the data go on moving.  (After its sinks, so
+    // that they outlive it.)
+    estimator::SessionOptions options;
+    options.reinitialize_after_reset = true;
+    estimator::FilterSession session(params.estimator, dataset.calibration().rig, dataset.calibration().imu, start_p,
+                                     start_yaw, options);
     for (estimator::SessionSink* sink : std::initializer_list<estimator::SessionSink*>{&score, &files, &frames})
       session.AddSink(sink);
     for (std::optional<SensorMessage> msg = std::move(first); msg; msg = dataset.Next()) session.Push(std::move(*msg));

@@ -37,6 +37,8 @@ double MaxFlow(const cv::Mat& flow) {
 // and the sum in one pass, on rows in parallel (cv::remap would need a map
 // of absolute coordinates made first and a pass after it to add).
 cv::Mat AddShifted(const cv::Mat& base, const cv::Mat& image, const cv::Mat& flow, double s, double w) {
+  CV_Assert(image.type() == CV_32F && image.cols >= 2 && image.rows >= 2 && flow.type() == CV_32FC2 &&
+            flow.size() == image.size() && (base.empty() || base.size() == image.size()));
   cv::Mat out(image.size(), CV_32F);
   const int W = image.cols, H = image.rows;
   const float sf = static_cast<float>(s), wf = static_cast<float>(w);

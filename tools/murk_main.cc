@@ -272,13 +272,21 @@ int Snapshot(const std::vector<std::string>& args,
 }
 
 // The filter's scores of one run, when it ran.
+// A metric with `digits` decimals, or "-" where it is null.
+std::string Figure(const murk::EstimatorMetrics::Number& v, int digits) {
+  if (!v || !std::isfinite(*v)) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", digits, *v);
+  return text;
+}
+
 void PrintEstimator(const murk::RunMetrics& m) {
   if (!m.estimator) return;
   const murk::EstimatorMetrics& e = *m.estimator;
-  std::printf("  drift_percent     %.2f\n  ate_rmse_m        %.3f\n  nees_position     %.1f\n"
-              "  diverged          %s\n",
-              e.drift_percent.value_or(NAN), e.ate_rmse_m.value_or(NAN), e.nees_position_mean.value_or(NAN),
-              e.diverged ? "yes" : "no");
+  const bool short_path = !e.drift_percent && e.distance_m && *e.distance_m < 1.0;
+  std::printf("  drift_percent     %s%s\n  ate_rmse_m        %s\n  nees_position     %s\n  diverged          %s\n",
+              Figure(e.drift_percent, 2).c_str(), short_path ? " (the truth moved under 1 m)" : "",
+              Figure(e.ate_rmse_m, 3).c_str(), Figure(e.nees_position_mean, 1).c_str(), e.diverged ? "yes" : "no");
 }
 
 // --seeds: the batch of scenarios/seed_batch.h, a line per seed and the summary.
@@ -301,9 +309,9 @@ int RunBatch(const ScenarioArgs& a) {
   for (const murk::SeedRun& r : runs) {
     if (r.metrics.estimator) {
       const murk::EstimatorMetrics& e = *r.metrics.estimator;
-      std::printf("  %4llu  %-6s  %7.2f  %6.3f  %5.1f  %s\n", static_cast<unsigned long long>(r.seed),
-                  r.metrics.status.c_str(), e.drift_percent.value_or(NAN), e.ate_rmse_m.value_or(NAN),
-                  e.nees_position_mean.value_or(NAN), e.diverged ? "yes" : "no");
+      std::printf("  %4llu  %-6s  %7s  %6s  %5s  %s\n", static_cast<unsigned long long>(r.seed),
+                  r.metrics.status.c_str(), Figure(e.drift_percent, 2).c_str(), Figure(e.ate_rmse_m, 3).c_str(),
+                  Figure(e.nees_position_mean, 1).c_str(), e.diverged ? "yes" : "no");
     } else {
       std::printf("  %4llu  %s\n", static_cast<unsigned long long>(r.seed), r.metrics.status.c_str());
     }
