@@ -29,8 +29,25 @@ struct Waypoint {
   }
 };
 
+/// What a mission flies: its waypoints, a figure eight, or an OMPL plan to a goal.
+enum class MissionType { kWaypoints, kFigure8, kGoal };
+
+}  // namespace murk::controller
+
+namespace murk {
+template <>
+struct EnumNames<controller::MissionType> {
+  static constexpr std::pair<controller::MissionType, const char*> kNames[] = {
+      {controller::MissionType::kWaypoints, "waypoints"},
+      {controller::MissionType::kFigure8, "figure8"},
+      {controller::MissionType::kGoal, "goal"}};
+};
+}  // namespace murk
+
+namespace murk::controller {
+
 struct MissionParams {
-  std::string type{"waypoints"};
+  MissionType type{MissionType::kWaypoints};
   double cruise_speed_mps{1.0};  // waypoints: peak speed; goal: speed limit
   double yaw_rad{0.0};           // heading (waypoints: each turns from it by its yaw_offset_rad)
   double cruise_yaw_rate_rad_s{0.5};  // waypoints: peak yaw rate of a segment that turns
@@ -43,7 +60,7 @@ struct MissionParams {
 
   template <class V>
   void Visit(V& v) {
-    v("type", type, OneOf({"waypoints", "figure8", "goal"}));
+    v("type", type);
     v("cruise_speed_mps", cruise_speed_mps, InRange(0.05, 20.0));
     v("yaw_rad", yaw_rad, InRange(-M_PI, M_PI));
     v("cruise_yaw_rate_rad_s", cruise_yaw_rate_rad_s, InRange(0.05, 5.0));

@@ -125,6 +125,13 @@ class ConfigReader {
       ConfigReader sub(doc_, node, full);
       value.Visit(sub);
       sub.RejectUnknownKeys();
+    } else if constexpr (std::is_enum_v<T>) {
+      std::vector<std::string> names;
+      for (const auto& [v, name] : EnumNames<T>::kNames) names.emplace_back(name);
+      std::string text;
+      ReadScalar(node, full, text, OneOf(names));
+      for (const auto& [v, name] : EnumNames<T>::kNames)
+        if (text == name) value = v;
     } else {
       ReadScalar(node, full, value, check);
     }
@@ -193,7 +200,8 @@ class ConfigWriter {
   }
   template <class T>
   static YAML::Node Scalar(const T& v) {
-    return YAML::Node(v);
+    if constexpr (std::is_enum_v<T>) return YAML::Node(std::string(NameOfValue(v)));
+    else return YAML::Node(v);
   }
   static YAML::Node Scalar(double v) { return YAML::Node(FormatDouble(v)); }
   static YAML::Node Scalar(const FilePath& v) { return YAML::Node(v.path); }

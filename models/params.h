@@ -22,6 +22,22 @@ class ConfigError : public std::runtime_error {
 /// Shortest decimal text that reads back as the same double ("0.1", "200.0").
 std::string FormatDouble(double v);
 
+/// The YAML names of an enum's values, for the reader (an unknown name is
+/// an "invalid choice" naming them all) and the writer: specialise it as
+///   template <> struct EnumNames<E> {
+///     static constexpr std::pair<E, const char*> kNames[] = {{E::kA, "a"}, …};
+///   };
+template <class E>
+struct EnumNames;
+
+/// The YAML name of `value` (EnumNames<E>).
+template <class E>
+const char* NameOfValue(E value) {
+  for (const auto& [v, name] : EnumNames<E>::kNames)
+    if (v == value) return name;
+  return "?";
+}
+
 /// A check attached to one field: an inclusive or exclusive numeric range, or
 /// a set of allowed strings.
 struct Check {

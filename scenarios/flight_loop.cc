@@ -39,7 +39,7 @@ std::unique_ptr<controller::Trajectory> MakeReference(const controller::MissionP
                                                       const Eigen::Vector3d& rest_W) {
   using controller::MissionParams;
   using controller::WaypointTrajectory;
-  if (mission.type == "waypoints") return std::make_unique<WaypointTrajectory>(rest_W, mission);
+  if (mission.type == controller::MissionType::kWaypoints) return std::make_unique<WaypointTrajectory>(rest_W, mission);
   // Take off to the figure-8's centre, fly it, land below the centre.
   const Eigen::Vector3d& c = mission.figure8.center_m;
   MissionParams up = mission;
@@ -72,16 +72,16 @@ FlightLoop::FlightLoop(const Scenario& scenario, int threads, EstimateFeed* feed
       attitude_(scenario.params.control.attitude, scenario.vehicle),
       pid_(scenario.params.control.pid, scenario.vehicle),
       mpc_(scenario.params.control.mpc, scenario.vehicle),
-      use_mpc_(scenario.params.control.controller == "mpc"),
-      feed_(scenario.params.control.state_source == "estimate" ? feed : nullptr),
+      use_mpc_(scenario.params.control.controller == ControllerKind::kMpc),
+      feed_(scenario.params.control.state_source == StateSource::kEstimate ? feed : nullptr),
       latency_steps_(std::llround(scenario.params.estimator.latency_s * scenario.params.world.physics_rate_hz)),
       guidance_(scenario.params.control.safety, scenario.vehicle),
       obstacles_(world_),
       rest_W_(world_.State().p_W_B) {
   const auto& p = scenario.params;
-  if (p.control.state_source == "estimate" && !feed)
+  if (p.control.state_source == StateSource::kEstimate && !feed)
     throw std::logic_error("FlightLoop: control.state_source estimate needs the filter's feed");
-  if (p.mission.type == "goal") {
+  if (p.mission.type == controller::MissionType::kGoal) {
     PlannedMission planned = PlanGoalMission(scenario, world_, rest_W_);
     trajectory_ = std::move(planned.reference);
     plan_ = planned.summary;

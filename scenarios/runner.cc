@@ -74,7 +74,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   const fs::path out(out_dir);
   StagedFolder::RefuseExisting(out_dir, "--out");  // before the models load
   if (threads < 1) throw ConfigError("--threads " + std::to_string(threads) + ": expected 1 or more");
-  const bool closed_loop = scenario.params.control.state_source == "estimate";
+  const bool closed_loop = scenario.params.control.state_source == StateSource::kEstimate;
   EstimateFeed feed;
   FlightLoop loop(scenario, threads, &feed);  // loads the models: a bad model throws before any file exists
 
@@ -183,7 +183,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   metrics.threads = threads;
   double sum_sq_error = 0.0;
   std::int64_t error_count = 0;
-  const bool mpc = scenario.params.control.controller == "mpc";
+  const bool mpc = scenario.params.control.controller == ControllerKind::kMpc;
   std::vector<double> mpc_ms;
   // The true path, for the excursion from the plan (every 0.1 s).
   std::vector<Eigen::Vector3d> flown;
@@ -319,7 +319,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       {"scenario", scenario.params.name},
       {"seed", scenario.params.seed},
       {"status", metrics.status},
-      {"state_source", scenario.params.control.state_source},
+      {"state_source", NameOfValue(scenario.params.control.state_source)},
       {"tracking_rmse_m", metrics.tracking_rmse_m},
       {"max_tilt_deg", metrics.max_tilt_deg},
       {"final_tilt_deg", metrics.final_tilt_deg},

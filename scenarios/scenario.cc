@@ -55,9 +55,9 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
   RequireDivides(doc, physics, p.sensors.imu.rate_hz, "sensors.imu.rate_hz");
   RequireDivides(doc, physics, p.control.rate_hz, "control.rate_hz");
   RequireDivides(doc, physics, p.control.attitude.rate_hz, "control.attitude.rate_hz");
-  if (p.mission.type == "goal" && !HasKey(doc, "mission", "goal"))
+  if (p.mission.type == controller::MissionType::kGoal && !HasKey(doc, "mission", "goal"))
     throw ConfigError(Locate(doc, "mission.type") + ": 'goal' needs mission.goal.position_m");
-  if (p.mission.type == "waypoints" && p.mission.waypoints.empty() && HasKey(doc, "mission", "goal"))
+  if (p.mission.type == controller::MissionType::kWaypoints && p.mission.waypoints.empty() && HasKey(doc, "mission", "goal"))
     throw ConfigError(Locate(doc, "mission.goal") +
                       ": a goal is given but mission.type is 'waypoints' (set mission.type: goal)");
   const auto& grid = p.planning.grid;
@@ -105,7 +105,7 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
                         " frames of a window of " + std::to_string(m.window_frames) + " can never be reached");
   }
   const bool filter = p.HasCameras() && p.estimator.ekf.enabled;
-  if (p.control.state_source == "estimate" && !filter)
+  if (p.control.state_source == StateSource::kEstimate && !filter)
     throw ConfigError(Locate(doc, "control.state_source") +
                       ": 'estimate' needs the filter (a camera and estimator.ekf.enabled: true)");
   if (filter && p.mission.ground_idle_s < p.estimator.ekf.init_duration_s)
@@ -113,7 +113,7 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
                       " s is shorter than estimator.ekf.init_duration_s (" +
                       FormatDouble(p.estimator.ekf.init_duration_s) +
                       " s): the filter initialises while the vehicle rests on the ground");
-  if (p.control.state_source == "estimate" && p.estimator.latency_s * physics < 1.0 - 1e-9)
+  if (p.control.state_source == StateSource::kEstimate && p.estimator.latency_s * physics < 1.0 - 1e-9)
     throw ConfigError(Locate(doc, "estimator.latency_s") + ": " + FormatDouble(p.estimator.latency_s) +
                       " s is shorter than one physics step (1/world.physics_rate_hz)");
   const std::pair<const char*, std::pair<int, int>> level_ranges[] = {

@@ -111,9 +111,26 @@ struct OutputParams {
   }
 };
 
+/// What the position controller flies on: the simulator's state, or the
+/// filter's estimate (closed loop).
+enum class StateSource { kGroundTruth, kEstimate };
+template <>
+struct EnumNames<StateSource> {
+  static constexpr std::pair<StateSource, const char*> kNames[] = {{StateSource::kGroundTruth, "groundtruth"},
+                                                                   {StateSource::kEstimate, "estimate"}};
+};
+
+/// The position controller: the linear MPC or the PID.
+enum class ControllerKind { kMpc, kPid };
+template <>
+struct EnumNames<ControllerKind> {
+  static constexpr std::pair<ControllerKind, const char*> kNames[] = {{ControllerKind::kMpc, "mpc"},
+                                                                      {ControllerKind::kPid, "pid"}};
+};
+
 struct ControlParams {
-  std::string state_source{"groundtruth"};  // what the controller flies on: groundtruth or estimate
-  std::string controller{"mpc"};
+  StateSource state_source{StateSource::kGroundTruth};
+  ControllerKind controller{ControllerKind::kMpc};
   double rate_hz{100.0};  // position controller
   controller::AttitudeControlParams attitude;
   controller::PositionPidParams pid;
@@ -122,8 +139,8 @@ struct ControlParams {
 
   template <class V>
   void Visit(V& v) {
-    v("state_source", state_source, OneOf({"groundtruth", "estimate"}));
-    v("controller", controller, OneOf({"mpc", "pid"}));
+    v("state_source", state_source);
+    v("controller", controller);
     v("rate_hz", rate_hz, Positive());
     v("attitude", attitude);
     v("pid", pid);

@@ -299,7 +299,7 @@ int BenchControl(const std::string& scenario_file, const std::string& json_file)
   // The grid outlives the registration: the benchmark runs after this block.
   std::unique_ptr<OccupancyGrid> grid_ptr;
   Eigen::Vector3d start = Eigen::Vector3d::Zero(), goal = Eigen::Vector3d::Zero();
-  if (p.mission.type == "goal") {
+  if (p.mission.type == controller::MissionType::kGoal) {
     sim::World world(p.world, scenario.vehicle);
     const sim::ObstacleField obstacles(world);
     grid_ptr = std::make_unique<OccupancyGrid>(sim::BuildOccupancyGrid(obstacles, p.planning.grid));

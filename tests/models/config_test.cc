@@ -18,7 +18,19 @@ struct Inner {
   }
 };
 
+enum class Shade { kLight, kDark };
+
+}  // namespace
+
+template <>
+struct EnumNames<Shade> {
+  static constexpr std::pair<Shade, const char*> kNames[] = {{Shade::kLight, "light"}, {Shade::kDark, "dark"}};
+};
+
+namespace {
+
 struct Outer {
+  Shade shade{Shade::kLight};
   int count{3};
   bool flag{false};
   Eigen::Vector3d vec{1, 2, 3};
@@ -26,6 +38,7 @@ struct Outer {
   std::vector<Inner> list;
   template <class V>
   void Visit(V& v) {
+    v("shade", shade);
     v("count", count, InRange(0, 10));
     v("flag", flag);
     v("vec", vec);
@@ -61,6 +74,9 @@ TEST(ConfigReader, ReadsValuesAndKeepsDefaults) {
   ASSERT_EQ(o.list.size(), 1u);
   EXPECT_EQ(o.list[0].mode, "b");
   EXPECT_EQ(o.vec, Eigen::Vector3d(4, 5, 6));
+  EXPECT_EQ(o.shade, Shade::kLight);
+  ConfigReader::Read(Doc("shade: dark\n"), o);
+  EXPECT_EQ(o.shade, Shade::kDark);
 }
 
 TEST(ConfigReader, ErrorsNameFileLineAndKey) {
@@ -77,6 +93,7 @@ TEST(ConfigReader, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(ReadError(Doc("list: [{gain: 0}]\n")),
             "test.yaml:1: list[0].gain: must be > 0, got 0");
   EXPECT_EQ(ReadError(Doc("inner: 3\n")), "test.yaml:1: inner: expected a map of keys");
+  EXPECT_EQ(ReadError(Doc("shade: grey\n")), "test.yaml:1: shade: invalid choice 'grey' (choose one of: light, dark)");
 }
 
 TEST(ConfigOverride, SetsNestedKeysAndIsReportedAsSet) {
@@ -132,13 +149,16 @@ TEST(ConfigOverride, ASetFileAppliesItsKeysInOrderAndNamesItsLines) {
 TEST(ConfigWriter, RoundTripsThroughTheReader) {
   Outer o;
   o.count = 9;
+  o.shade = Shade::kDark;
   o.inner.gain = 0.1;
   o.list.push_back(Inner{3.0, "b"});
   const std::string text = ToYamlText(ConfigWriter::Write(o));
   EXPECT_NE(text.find("gain: 0.1\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("shade: dark\n"), std::string::npos) << text;
   Outer back;
   ConfigReader::Read(Doc(text), back);
   EXPECT_EQ(back.count, 9);
+  EXPECT_EQ(back.shade, Shade::kDark);
   EXPECT_DOUBLE_EQ(back.inner.gain, 0.1);
   ASSERT_EQ(back.list.size(), 1u);
   EXPECT_EQ(back.list[0].mode, "b");
