@@ -28,25 +28,21 @@ bool HasKey(const ConfigDocument& doc, const char* section, const char* key) {
   return sub && sub.IsMap() && sub[key];
 }
 
-}  // namespace
-
-Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides) {
-  ConfigDocument doc = LoadConfigDocument(file);
-  ApplyOverrides(doc, overrides);
-  Scenario s;
-  s.file = file;
-  // The rig file gives the cameras' defaults; the scenario's own keys under
-  // sensors.visible / sensors.thermal then override them (a second read).
-  ConfigReader::Read(doc, s.params);
-  if (!s.params.sensors.rig.path.empty()) {
+// The document's parameters: the rig file's cameras first, the scenario's
+// own sensors.visible / sensors.thermal keys over them (a second read).
+void ReadParams(const ConfigDocument& doc, ScenarioParams& params) {
+  ConfigReader::Read(doc, params);
+  if (!params.sensors.rig.path.empty()) {
     CameraRig rig;
-    ConfigReader::Read(LoadConfigDocument(s.params.sensors.rig.path), rig);
-    s.params.sensors.visible = rig.visible;
-    s.params.sensors.thermal = rig.thermal;
-    ConfigReader::Read(doc, s.params);
+    ConfigReader::Read(LoadConfigDocument(params.sensors.rig.path), rig);
+    params.sensors.visible = rig.visible;
+    params.sensors.thermal = rig.thermal;
+    ConfigReader::Read(doc, params);
   }
-  ScenarioParams& p = s.params;
-  if (p.name.empty()) p.name = std::filesystem::path(file).stem().string();
+}
+
+// The required files, the loop rates, the mission and the planning grid.
+void CheckBasics(const ConfigDocument& doc, const ScenarioParams& p) {
   if (p.world.environment.path.empty())
     throw ConfigError(Locate(doc, "world.environment") + ": missing (an MJCF file)");
   if (p.world.vehicle.path.empty())
@@ -57,7 +53,8 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
   RequireDivides(doc, physics, p.control.attitude.rate_hz, "control.attitude.rate_hz");
   if (p.mission.type == controller::MissionType::kGoal && !HasKey(doc, "mission", "goal"))
     throw ConfigError(Locate(doc, "mission.type") + ": 'goal' needs mission.goal.position_m");
-  if (p.mission.type == controller::MissionType::kWaypoints && p.mission.waypoints.empty() && HasKey(doc, "mission", "goal"))
+  if (p.mission.type == controller::MissionType::kWaypoints && p.mission.waypoints.empty() &&
+      HasKey(doc, "mission", "goal"))
     throw ConfigError(Locate(doc, "mission.goal") +
                       ": a goal is given but mission.type is 'waypoints' (set mission.type: goal)");
   const auto& grid = p.planning.grid;
@@ -65,24 +62,26 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
     if (grid.bounds_max_m[i] <= grid.bounds_min_m[i])
       throw ConfigError(Locate(doc, "planning.grid.bounds_max_m") +
                         ": must exceed planning.grid.bounds_min_m on every axis");
-  s.vehicle = LoadVehicleSpec(p.world.vehicle.path);
-  if (!p.world.thermal_materials.path.empty())
-    ConfigReader::Read(LoadConfigDocument(p.world.thermal_materials.path), s.materials);
+}
 
-  // Cameras whose lens model cannot be inverted, windows that can never fill.
-  if (p.HasCameras()) {
-    const std::pair<const char*, const CameraIntrinsics*> cams[] = {
-        {"sensors.visible.intrinsics", &p.sensors.visible.intrinsics},
-        {"sensors.thermal.intrinsics", &p.sensors.thermal.intrinsics}};
-    for (const auto& [key, intrinsics] : cams) {
-      try {
-        sim::CameraGeometry geometry(*intrinsics);
-      } catch (const ConfigError& e) {
-        throw ConfigError(Locate(doc, key) + ": " + e.what());
-      }
+// Cameras whose lens model cannot be inverted.
+void CheckCameras(const ConfigDocument& doc, const ScenarioParams& p) {
+  if (!p.HasCameras()) return;
+  const std::pair<const char*, const CameraIntrinsics*> cams[] = {
+      {"sensors.visible.intrinsics", &p.sensors.visible.intrinsics},
+      {"sensors.thermal.intrinsics", &p.sensors.thermal.intrinsics}};
+  for (const auto& [key, intrinsics] : cams) {
+    try {
+      sim::CameraGeometry geometry(*intrinsics);
+    } catch (const ConfigError& e) {
+      throw ConfigError(Locate(doc, key) + ": " + e.what());
     }
   }
-  // Calibration files: read now, their images the size of the true camera's.
+}
+
+// Calibration files: read now, their images the size of the true camera's.
+void ReadCalibrationFiles(const ConfigDocument& doc, Scenario& s) {
+  const ScenarioParams& p = s.params;
   const std::pair<const FilePath*, const CameraCalibration*> files[] = {
       {&p.sensors.calibration.visible, &p.sensors.visible}, {&p.sensors.calibration.thermal, &p.sensors.thermal}};
   for (std::size_t c = 0; c < 2; ++c) {
@@ -96,6 +95,10 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
                         std::to_string(truth.height));
     s.calibration_files[c] = calibration;
   }
+}
+
+// The estimator's settings against each other and the flight's.
+void CheckEstimator(const ConfigDocument& doc, const ScenarioParams& p) {
   for (const char* cam : {"visible", "thermal"}) {
     const auto& m = std::string(cam) == "visible" ? p.estimator.entropy_mask.visible
                                                   : p.estimator.entropy_mask.thermal;
@@ -105,6 +108,7 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
                         " frames of a window of " + std::to_string(m.window_frames) + " can never be reached");
   }
   const bool filter = p.HasCameras() && p.estimator.ekf.enabled;
+  const double physics = p.world.physics_rate_hz;
   if (p.control.state_source == StateSource::kEstimate && !filter)
     throw ConfigError(Locate(doc, "control.state_source") +
                       ": 'estimate' needs the filter (a camera and estimator.ekf.enabled: true)");
@@ -123,9 +127,12 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
     if (levels.first > levels.second)
       throw ConfigError(Locate(doc, std::string(key) + ".last_level") + ": level " + std::to_string(levels.second) +
                         " is below first_level " + std::to_string(levels.first));
+}
 
-  // Load the world once: a model that does not load, or an event naming a
-  // light group that does not exist, is an input error found before the run.
+// Load the world once: a model that does not load, or an event naming a
+// light group that does not exist, is an input error found before the run.
+void CheckWorld(const ConfigDocument& doc, const Scenario& s) {
+  const ScenarioParams& p = s.params;
   sim::World world(p.world, s.vehicle);
   if (p.HasCameras() && world.SetLights(p.render.led_light, true) == 0)
     throw ConfigError(Locate(doc, "render.led_light") + ": no light named '" + p.render.led_light +
@@ -142,6 +149,25 @@ Scenario LoadScenario(const std::string& file, const std::vector<std::string>& o
         throw ConfigError(Locate(doc, "events") + ": " + key + ": no light named '" + *group +
                           "...' in " + p.world.environment.path + " or the vehicle");
   }
+}
+
+}  // namespace
+
+Scenario LoadScenario(const std::string& file, const std::vector<std::string>& overrides) {
+  ConfigDocument doc = LoadConfigDocument(file);
+  ApplyOverrides(doc, overrides);
+  Scenario s;
+  s.file = file;
+  ReadParams(doc, s.params);
+  if (s.params.name.empty()) s.params.name = std::filesystem::path(file).stem().string();
+  CheckBasics(doc, s.params);
+  s.vehicle = LoadVehicleSpec(s.params.world.vehicle.path);
+  if (!s.params.world.thermal_materials.path.empty())
+    ConfigReader::Read(LoadConfigDocument(s.params.world.thermal_materials.path), s.materials);
+  CheckCameras(doc, s.params);
+  ReadCalibrationFiles(doc, s);
+  CheckEstimator(doc, s.params);
+  CheckWorld(doc, s);
   return s;
 }
 
