@@ -129,105 +129,124 @@ bool FlightLoop::done() const {
   return t >= end_ns_ + paused_ns_ || t >= end_ns_ + ToNanoseconds(kMaxPause_s);
 }
 
-StepEvents FlightLoop::Step(bool await_frames) {
+// The frames whose stamp has come, out of those the lanes are forming (a
+// camera in a dropout forms its frame, its state goes on, but delivers
+// nothing).
+void FlightLoop::DeliverFrames(std::int64_t t_ns, StepEvents& events) {
+  for (sim::PendingFrame& f : cameras_->Step(world_)) {
+    if (cameras_off_.count(f.camera) != 0) continue;
+    auto later = std::upper_bound(in_flight_.begin(), in_flight_.end(), f.stamp_ns,
+                                  [](std::int64_t t, const sim::PendingFrame& g) { return t < g.stamp_ns; });
+    in_flight_.insert(later, std::move(f));
+  }
+  while (!in_flight_.empty() && in_flight_.front().stamp_ns <= t_ns) {
+    events.forming.push_back(std::move(in_flight_.front()));
+    in_flight_.pop_front();
+  }
+}
+
+// Closed loop: the filter's snapshot of step k − d becomes the tick's state
+// and the monitor's health; false while the filter is not up.
+bool FlightLoop::SeeFilter(std::int64_t t_ns, ControlTick& tick, StepEvents& events) {
+  const EstimateSnapshot seen = feed_->At(step_ - latency_steps_);
+  tick.state = seen.odometry.State();
+  const controller::SafetyMonitor::Decision d = guidance_.Update(
+      {t_ns, seen.initialized, seen.tracked_landmarks, seen.position_sigma_m, seen.resets}, tick.state);
+  events.reinitialize_filter = d.request_reinit;
+  events.safety = guidance_.TakeEvents();
+  return seen.initialized;
+}
+
+// Touch-down: the mission's landing back at the rest height, or (closed
+// loop, and the monitor's landing) the vehicle resting on whatever is under
+// it: the estimate's height may be off by centimetres, so "at the start
+// height" is not known.  Disarms.
+void FlightLoop::CheckTouchdown(std::int64_t t_ns, const VehicleState& truth, controller::SafetyMode mode,
+                                bool mission_over) {
   using controller::SafetyMode;
+  if (armed_ && mission_over && truth.p_W_B.z() - rest_W_.z() < kLandedHeight_m &&
+      truth.v_W.norm() < kLandedSpeed_m_s) {
+    armed_ = false;
+    landed_ = true;
+  }
+  const bool settling_down =
+      armed_ && (mode == SafetyMode::kLanding || (feed_ && mission_over && mode == SafetyMode::kNominal));
+  if (!settling_down) return;
+  const bool resting = truth.v_W.norm() < kLandedSpeed_m_s &&
+                       command_.thrust_N < kTouchdownThrustShare * scenario_.vehicle.mass_kg * kGravity_m_s2;
+  if (!resting) touchdown_ns_ = -1;
+  else if (touchdown_ns_ < 0) touchdown_ns_ = t_ns;
+  if (resting && ToSeconds(t_ns - touchdown_ns_) >= kTouchdownHold_s) {
+    armed_ = false;
+    (mode == SafetyMode::kLanding ? emergency_landed_ : landed_) = true;
+  }
+}
+
+// The armed vehicle's command: motors off until the filter is up, the
+// spin-up on the ground, then the guidance's law (the tracking law, or the
+// descent after the mission's end in closed loop).
+AttitudeThrustCommand FlightLoop::Command(std::int64_t t_ns, ControlTick& tick, double mission_s, bool mission_over,
+                                          bool have_state, double dt) {
+  const auto& p = scenario_.params;
+  if (!have_state) return AttitudeThrustCommand{};
+  if (feed_ && mission_s < p.mission.ground_idle_s) return guidance_.SpinUp(mission_s, p.mission.ground_idle_s);
+  return guidance_.Command(t_ns, tick.state, [&] {
+    if (feed_ && mission_over) {
+      // Down from the landing's end until touchdown, on the estimate.
+      return controller::LandCommand(tick.state, trajectory_->Sample(trajectory_->duration_s()).p_W.z(),
+                                     mission_s - trajectory_->duration_s(), p.control.safety, scenario_.vehicle);
+    }
+    if (!use_mpc_) return pid_.Update(tick.reference, tick.state, dt);
+    controller::MpcDiagnostics diagnostics;
+    const AttitudeThrustCommand c = mpc_.Update(*trajectory_, mission_s, tick.state, dt, &diagnostics);
+    tick.mpc_fallback = diagnostics.used_fallback;
+    return c;
+  });
+}
+
+// A control tick: the state the controller sees (the truth, or the
+// filter's), the monitor, the mission's clock, touch-down, the command.
+ControlTick FlightLoop::ControlStep(std::int64_t t_ns, const VehicleState& truth, StepEvents& events) {
+  using controller::SafetyMode;
+  const auto& p = scenario_.params;
+  const double dt = 1.0 / p.control.rate_hz;
+  ControlTick tick;
+  tick.truth = truth;
+  tick.state = truth;
+  const bool have_state = feed_ ? SeeFilter(t_ns, tick, events) : true;
+  tick.mode = guidance_.mode();
+  // The mission's clock stands still while the monitor holds, and at the
+  // end of the ground idle if the filter is not up yet (the idle covers its
+  // static start, so only a filter that waits for a still IMU is late).
+  const double clock_s = ToSeconds(t_ns - paused_ns_);
+  if (armed_ && (tick.mode != SafetyMode::kNominal || (!have_state && clock_s >= p.mission.ground_idle_s)))
+    paused_ns_ += ToNanoseconds(dt);
+  const double mission_s = ToSeconds(t_ns - paused_ns_);
+  tick.reference = trajectory_->Sample(mission_s);
+  if (!obstacles_.empty()) tick.clearance_m = obstacles_.Distance(truth.p_W_B) - p.planning.grid.vehicle_radius_m;
+  const bool mission_over = p.mission.land && mission_s >= trajectory_->duration_s();
+  CheckTouchdown(t_ns, truth, tick.mode, mission_over);
+  if (armed_) {
+    const double cpu_start_ms = ThreadCpuMs();
+    command_ = Command(t_ns, tick, mission_s, mission_over, have_state, dt);
+    tick.controller_cpu_ms = ThreadCpuMs() - cpu_start_ms;
+  } else {
+    command_ = AttitudeThrustCommand{};
+  }
+  command_.t_ns = t_ns;
+  tick.command = command_;
+  tick.armed = armed_;
+  return tick;
+}
+
+StepEvents FlightLoop::Step(bool await_frames) {
   StepEvents events;
   events.step = step_;
   const std::int64_t t_ns = world_.time_ns();
   ApplyEvents(t_ns);
-  if (cameras_) {
-    // A camera in a dropout forms its frame (its state goes on) but delivers nothing.
-    for (sim::PendingFrame& f : cameras_->Step(world_)) {
-      if (cameras_off_.count(f.camera) != 0) continue;
-      auto later = std::upper_bound(in_flight_.begin(), in_flight_.end(), f.stamp_ns,
-                                    [](std::int64_t t, const sim::PendingFrame& g) { return t < g.stamp_ns; });
-      in_flight_.insert(later, std::move(f));
-    }
-    while (!in_flight_.empty() && in_flight_.front().stamp_ns <= t_ns) {
-      events.forming.push_back(std::move(in_flight_.front()));
-      in_flight_.pop_front();
-    }
-  }
+  if (cameras_) DeliverFrames(t_ns, events);
   const VehicleState truth = world_.State();
-
-  if (step_ % control_every_ == 0) {
-    const auto& p = scenario_.params;
-    const double dt = 1.0 / p.control.rate_hz;
-    ControlTick tick;
-    tick.truth = truth;
-    tick.state = truth;
-    bool have_state = true;
-    if (feed_) {
-      const EstimateSnapshot seen = feed_->At(step_ - latency_steps_);
-      have_state = seen.initialized;
-      tick.state = seen.odometry.State();
-      const controller::SafetyMonitor::Decision d = guidance_.Update(
-          {t_ns, seen.initialized, seen.tracked_landmarks, seen.position_sigma_m, seen.resets}, tick.state);
-      events.reinitialize_filter = d.request_reinit;
-      events.safety = guidance_.TakeEvents();
-    }
-    tick.mode = guidance_.mode();
-    // The mission's clock stands still while the monitor holds, and at the
-    // end of the ground idle if the filter is not up yet (the idle covers its
-    // static start, so only a filter that waits for a still IMU is late).
-    const double clock_s = ToSeconds(t_ns - paused_ns_);
-    if (armed_ && (tick.mode != SafetyMode::kNominal || (!have_state && clock_s >= p.mission.ground_idle_s)))
-      paused_ns_ += ToNanoseconds(dt);
-    const double mission_s = ToSeconds(t_ns - paused_ns_);
-    tick.reference = trajectory_->Sample(mission_s);
-    if (!obstacles_.empty())
-      tick.clearance_m = obstacles_.Distance(truth.p_W_B) - p.planning.grid.vehicle_radius_m;
-    const bool mission_over = p.mission.land && mission_s >= trajectory_->duration_s();
-    if (armed_ && mission_over && truth.p_W_B.z() - rest_W_.z() < kLandedHeight_m &&
-        truth.v_W.norm() < kLandedSpeed_m_s) {
-      armed_ = false;
-      landed_ = true;
-    }
-    // In closed loop the mission's landing ends like the monitor's: the
-    // vehicle descends until it rests (the estimate's height may be off by
-    // centimetres, so "at the start height" is not known).
-    const bool settling_down =
-        armed_ && (tick.mode == SafetyMode::kLanding || (feed_ && mission_over && tick.mode == SafetyMode::kNominal));
-    if (settling_down) {
-      const bool resting = truth.v_W.norm() < kLandedSpeed_m_s &&
-                           command_.thrust_N < kTouchdownThrustShare * scenario_.vehicle.mass_kg * kGravity_m_s2;
-      if (!resting) touchdown_ns_ = -1;
-      else if (touchdown_ns_ < 0) touchdown_ns_ = t_ns;
-      if (resting && ToSeconds(t_ns - touchdown_ns_) >= kTouchdownHold_s) {
-        armed_ = false;
-        (tick.mode == SafetyMode::kLanding ? emergency_landed_ : landed_) = true;
-      }
-    }
-    if (armed_) {
-      const double cpu_start_ms = ThreadCpuMs();
-      if (!have_state) {
-        command_ = AttitudeThrustCommand{};  // motors off until the filter is up
-      } else if (feed_ && mission_s < p.mission.ground_idle_s) {
-        command_ = guidance_.SpinUp(mission_s, p.mission.ground_idle_s);  // on the ground, level
-      } else {
-        command_ = guidance_.Command(t_ns, tick.state, [&] {
-          if (feed_ && mission_over) {
-            // Down from the landing's end until touchdown, on the estimate.
-            return controller::LandCommand(tick.state, trajectory_->Sample(trajectory_->duration_s()).p_W.z(),
-                                           mission_s - trajectory_->duration_s(), p.control.safety,
-                                           scenario_.vehicle);
-          }
-          if (!use_mpc_) return pid_.Update(tick.reference, tick.state, dt);
-          controller::MpcDiagnostics diagnostics;
-          const AttitudeThrustCommand c = mpc_.Update(*trajectory_, mission_s, tick.state, dt, &diagnostics);
-          tick.mpc_fallback = diagnostics.used_fallback;
-          return c;
-        });
-      }
-      tick.controller_cpu_ms = ThreadCpuMs() - cpu_start_ms;
-    } else {
-      command_ = AttitudeThrustCommand{};
-    }
-    command_.t_ns = t_ns;
-    tick.command = command_;
-    tick.armed = armed_;
-    events.control = tick;
-  }
+  if (step_ % control_every_ == 0) events.control = ControlStep(t_ns, truth, events);
   if (step_ % attitude_every_ == 0) {
     rotor_command_N_ = armed_ ? attitude_.Update(command_, truth,
                                                  1.0 / scenario_.params.control.attitude.rate_hz)

@@ -122,6 +122,12 @@ class FlightLoop {
 
  private:
   void ApplyEvents(std::int64_t t_ns);
+  void DeliverFrames(std::int64_t t_ns, StepEvents& events);
+  ControlTick ControlStep(std::int64_t t_ns, const VehicleState& truth, StepEvents& events);
+  bool SeeFilter(std::int64_t t_ns, ControlTick& tick, StepEvents& events);
+  void CheckTouchdown(std::int64_t t_ns, const VehicleState& truth, controller::SafetyMode mode, bool mission_over);
+  AttitudeThrustCommand Command(std::int64_t t_ns, ControlTick& tick, double mission_s, bool mission_over,
+                                bool have_state, double dt);
 
   const Scenario& scenario_;
   sim::World world_;
