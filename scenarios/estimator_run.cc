@@ -101,8 +101,7 @@ std::optional<drivers::GroundTruthSample> EstimatorRun::TruthAt(std::int64_t t_n
     const GroundTruthRow& a = recent_truth_[k - 1];
     const GroundTruthRow& b = recent_truth_[k];
     if (a.truth.state.t_ns > t_ns || t_ns > b.truth.state.t_ns) continue;
-    return TruthBetween({a.truth.state, a.gyro_bias_rad_s, a.accel_bias_m_s2},
-                        {b.truth.state, b.gyro_bias_rad_s, b.accel_bias_m_s2}, t_ns);
+    return TruthBetween(a.Sample(), b.Sample(), t_ns);
   }
   return std::nullopt;
 }

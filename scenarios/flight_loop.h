@@ -37,6 +37,7 @@
 #include "controller/position_pid.h"
 #include "controller/safety_monitor.h"
 #include "controller/trajectory.h"
+#include "drivers/sensor_source.h"
 #include "models/messages.h"
 #include "scenarios/estimate_feed.h"
 #include "scenarios/mission_planning.h"
@@ -54,6 +55,9 @@ struct GroundTruthRow {
   sim::TruthSample truth;
   Eigen::Vector3d gyro_bias_rad_s{Eigen::Vector3d::Zero()};
   Eigen::Vector3d accel_bias_m_s2{Eigen::Vector3d::Zero()};
+
+  /// As a recording's truth holds it (drivers/sensor_source.h).
+  drivers::GroundTruthSample Sample() const { return {truth.state, gyro_bias_rad_s, accel_bias_m_s2}; }
 };
 
 /// A control tick: the reference, the state the controller saw, the truth

@@ -31,10 +31,6 @@ namespace murk {
 namespace fs = std::filesystem;
 namespace {
 
-drivers::GroundTruthSample TruthOf(const GroundTruthRow& row) {
-  return {row.truth.state, row.gyro_bias_rad_s, row.accel_bias_m_s2};
-}
-
 template <class T>
 nlohmann::ordered_json OrNull(const std::optional<T>& v) {
   return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr);
@@ -170,7 +166,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   }
   auto record_step = [&](const StepEvents& ev) {
     if (!recorder) return;
-    if (ev.groundtruth) recorder->AddGroundTruth(TruthOf(*ev.groundtruth));
+    if (ev.groundtruth) recorder->AddGroundTruth(ev.groundtruth->Sample());
     if (ev.imu) recorder->Add(*ev.imu);
   };
 
@@ -258,7 +254,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
       }
       if (ev.groundtruth) {
         const VehicleState& s = ev.groundtruth->truth.state;
-        drivers::WriteEurocGroundTruthRow(gt_csv.get(), TruthOf(*ev.groundtruth));
+        drivers::WriteEurocGroundTruthRow(gt_csv.get(), ev.groundtruth->Sample());
         WriteTumRow(gt_tum.get(), s.t_ns, s.p_W_B, s.q_W_B);
         metrics.max_tilt_deg =
             std::max(metrics.max_tilt_deg, Degrees(TiltOf(s.q_W_B)));
