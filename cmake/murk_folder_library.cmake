@@ -5,8 +5,33 @@
 # and the folders of the murk libraries it links, never the whole source tree:
 # the include directory is a per-folder directory holding one symlink, so an
 # #include of a folder the architecture forbids fails to compile.
+#
+# Which folder libraries a folder may link (the README's layout table); a
+# folder that links another stops the configuration with the rule it broke.
+# (murk_ompl and murk_ros1 wrap Debian's OMPL and ROS1, not folders.)
+# The applications (apps/) sit above all of them and are not folder
+# libraries.
+set(murk_folders models sim estimator controller drivers calibration harness)
+set(murk_allowed_models "")
+set(murk_allowed_sim "murk_models")
+set(murk_allowed_estimator "murk_models")                 # never MuJoCo or GL
+set(murk_allowed_controller "murk_models")                # never MuJoCo or GL
+set(murk_allowed_drivers "murk_models")                   # the field computer's: never the simulator
+set(murk_allowed_calibration "murk_models")               # a library like Kalibr's: no filter, no simulator
+set(murk_allowed_harness "murk_models;murk_sim;murk_estimator;murk_controller;murk_drivers")
+
 function(murk_folder_library)
   cmake_parse_arguments(ARG "" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  if(NOT DEFINED murk_allowed_${ARG_NAME})
+    message(FATAL_ERROR "murk_folder_library: ${ARG_NAME}/ has no rule in cmake/murk_folder_library.cmake")
+  endif()
+  foreach(dep IN LISTS ARG_PUBLIC_DEPS ARG_PRIVATE_DEPS)
+    string(REGEX REPLACE "^murk_" "" folder "${dep}")
+    if(folder IN_LIST murk_folders AND NOT dep IN_LIST murk_allowed_${ARG_NAME})
+      message(FATAL_ERROR "murk_folder_library: ${ARG_NAME}/ may not link ${dep} "
+                          "(allowed: ${murk_allowed_${ARG_NAME}}; cmake/murk_folder_library.cmake)")
+    endif()
+  endforeach()
   set(view "${CMAKE_BINARY_DIR}/include_views/${ARG_NAME}")
   file(MAKE_DIRECTORY "${view}")
   if(NOT EXISTS "${view}/${ARG_NAME}")

@@ -1,6 +1,6 @@
 // The safety monitor's mode as a control law, for every host that flies on
-// the filter (the simulated flight, scenarios/flight_loop.cc; murk_ros,
-// drivers/ros_node.cc):
+// the filter (the simulated flight, harness/flight_loop.cc; murk_ros,
+// apps/ros/ros_node.cc):
 //   nominal         the host's tracking law (the MPC or the PID on its
 //                   reference), passed in as `track`;
 //   reinitializing  HoldCommand at z_hold, the estimate's height on the

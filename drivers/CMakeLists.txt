@@ -1,7 +1,7 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 
 # ROS1 (Debian's ros_comm 1.15), optional: with it murk reads and writes
-# bags and builds the murk_ros node.  rosbag's CMake config loads pluginlib
+# bags and apps/ros builds the murk_ros node.  rosbag's CMake config loads pluginlib
 # (a ROS 2 package in Debian), whose ament hooks run Python 3 and need
 # Debian's ament_package: point them at /usr/bin/python3, not whatever
 # python3 comes first on PATH.  Debian's rosbag.pc is broken (it requires
@@ -48,7 +48,4 @@ murk_folder_library(NAME drivers
   PRIVATE_DEPS opencv_core opencv_imgcodecs yaml-cpp ${ros_deps})
 if(MURK_HAVE_ROS1)
   target_compile_definitions(murk_drivers PRIVATE MURK_HAVE_ROSBAG)
-  # The ROS1 node: the filter, the safety monitor and the MPC on live topics.
-  add_executable(murk_ros ros_node.cc)
-  target_link_libraries(murk_ros PRIVATE murk_drivers murk_estimator murk_controller murk_ros1)
 endif()

@@ -1,6 +1,6 @@
 // A rig file: which ROS1 topics carry a rig's sensors and where their
 // calibration is, for a bag (drivers/rosbag_source.h) and for the live
-// node (drivers/ros_node.cc).  YAML:
+// node (apps/ros/ros_node.cc).  YAML:
 //
 //   imu: {topic: /vectornav/IMU, sensor: imu0.yaml}      # sensor_msgs/Imu
 //   cameras:                                             # sensor_msgs/Image

@@ -1,6 +1,6 @@
 // The filter as every host runs it: the simulated flight
-// (scenarios/estimator_run.h), `murk replay` (scenarios/replay.h) and the
-// ROS node (drivers/ros_node.cc) push sensor messages into one session and
+// (harness/estimator_run.h), `murk replay` (harness/replay.h) and the
+// ROS node (apps/ros/ros_node.cc) push sensor messages into one session and
 // read what comes out through sinks.  The session
 //   - puts messages back into stamp order when asked (a live host's topics
 //     arrive on connections of their own: reorder_window_ns, ReorderBuffer),

@@ -2,7 +2,7 @@
 // of the worker's own (concurrent) or at once on the caller's thread.  The
 // order is the same either way, so work that depends only on the order of
 // its inputs gives the same results.  Used for each camera's lane
-// (sim/camera_system.cc) and for a run's frame consumer (scenarios/runner.cc).
+// (sim/camera_system.cc) and for a run's frame consumer (harness/runner.cc).
 #pragma once
 
 #include <condition_variable>

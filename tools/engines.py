@@ -80,7 +80,7 @@ def median_iqr(values):
 
 
 def default_binary():
-    return os.path.abspath(os.environ.get("MURK_BINARY") or os.path.join(ROOT, "build", "release", "tools", "murk"))
+    return os.path.abspath(os.environ.get("MURK_BINARY") or os.path.join(ROOT, "build", "release", "bin", "murk"))
 
 
 def murk_command(murk, run, threads, out):

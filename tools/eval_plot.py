@@ -1,7 +1,7 @@
 """The figure of `murk eval --plot FILE.png`: top view of both trajectories
 (the estimate aligned), the ATE over time, the RPE's distribution.
 
-usage: eval_plot.py DATA.json OUT.png   (DATA written by tools/eval_command.cc)
+usage: eval_plot.py DATA.json OUT.png   (DATA written by apps/cli/eval_command.cc)
 """
 import json
 import os

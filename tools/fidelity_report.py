@@ -1,5 +1,5 @@
 """The report of `murk fidelity`: fidelity.png and report.html from the
-fidelity.json in the folder given (tools/fidelity/fidelity_command.h)."""
+fidelity.json in the folder given (apps/cli/fidelity_command.h)."""
 import html
 import json
 import os

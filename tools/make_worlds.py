@@ -254,7 +254,7 @@ def kalibr_tag_cells(tag_id):
 
 def aprilgrid_rectangles(cols, rows, tag_size, spacing):
     """The black parts of a Kalibr AprilGrid as rectangles (x0, y0, x1, y1) in
-    the target frame T of tools/calibrate/target.h (origin at tag 0's bottom
+    the target frame T of calibration/target.h (origin at tag 0's bottom
     left corner, x along the columns, y up the rows; tag i at row i // cols,
     column i % cols, pitch d = tag_size (1 + spacing)): each tag's black
     cells merged into horizontal runs, and the squares of side
@@ -336,7 +336,7 @@ def calib_room():
      target: a Kalibr AprilGrid of {cols} x {rows} tag36h11 tags, {tag} m, spacing {spacing}
      (models/targets/aprilgrid_6x6.yaml), centred at {centre.tolist()} facing -x, leaning
      back {np.degrees(lean):.0f} deg on an easel.  Body "target" is the target frame T of
-     tools/calibrate/target.h.  Black parts: material target_black (45 C), white:
+     calibration/target.h.  Black parts: material target_black (45 C), white:
      target_white (25 C) in models/materials/thermal.yaml. -->
 <mujoco>
   <visual>

@@ -19,7 +19,7 @@ A rerun with the same OUT skips the runs that finished (their folder exists:
 
 usage: trials.py SCENARIO --seeds 1-10 [--compare KEY=A,B]... [--set key=value]...
                  [--jobs N] [--out DIR]
-The murk binary: $MURK_BINARY, else build/release/tools/murk of this tree
+The murk binary: $MURK_BINARY, else build/release/bin/murk of this tree
 (`tools/murk trials` builds it and sets it).
 Exit codes: 0 all runs ok, 1 a run failed, 2 bad input.
 """

@@ -50,7 +50,7 @@ import engines
 from engines import BadInput
 
 # Metrics a study may minimise: figures of metrics.json where lower is better
-# (tests/tools/tune_test.sh checks that a flight writes each of them).
+# (tests/apps/tune_test.sh checks that a flight writes each of them).
 OBJECTIVES = ("drift_percent", "ate_rmse_m", "final_position_error_m", "nees_position_mean", "tracking_rmse_m",
               "max_excursion_m", "estimator_cpu_fraction", "estimator_ms_p99", "landmark_pixel_error_p50_visible",
               "landmark_pixel_error_p50_thermal", "landmark_inverse_depth_error_p50")

@@ -3,7 +3,7 @@
      target: a Kalibr AprilGrid of 6 x 6 tag36h11 tags, 0.25 m, spacing 0.3
      (models/targets/aprilgrid_6x6.yaml), centred at [3.0, 0.0, 1.5] facing -x, leaning
      back 25 deg on an easel.  Body "target" is the target frame T of
-     tools/calibrate/target.h.  Black parts: material target_black (45 C), white:
+     calibration/target.h.  Black parts: material target_black (45 C), white:
      target_white (25 C) in models/materials/thermal.yaml. -->
 <mujoco>
   <visual>

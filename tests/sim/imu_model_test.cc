@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "tools/fidelity/sensor_statistics.h"
+#include "calibration/sensor_statistics.h"
 
 namespace murk::sim {
 namespace {
@@ -50,7 +50,7 @@ TEST(ImuModel, AllanDeviationRecoversConfiguredNoise) {
   auto fit = [&](const std::vector<std::vector<double>>& axes) {
     std::vector<double> mean(ms.size(), 0.0);
     for (const auto& x : axes) {
-      const std::vector<double> adev = tools::AllanDeviation(x, tau0, ms);  // the tools' own (murk fidelity)
+      const std::vector<double> adev = calibration::AllanDeviation(x, tau0, ms);  // the tools' own (murk fidelity)
       for (std::size_t i = 0; i < ms.size(); ++i) mean[i] += adev[i] * adev[i] / 3.0;
     }
     return FitWhiteAndRandomWalk(mean, tau0, ms, n);
