@@ -13,6 +13,31 @@
 #include "models/params.h"
 
 namespace murk::calibration {
+
+CameraIntrinsics ToIntrinsics(const CameraParams& c) {
+  CameraIntrinsics k;
+  k.width = c.width;
+  k.height = c.height;
+  k.fx = c.k[0];
+  k.fy = c.k[1];
+  k.cx = c.k[2];
+  k.cy = c.k[3];
+  k.distortion = c.model;
+  k.k1 = c.d[0];
+  k.k2 = c.d[1];
+  if (c.model == DistortionModel::kRadTan) {
+    k.p1 = c.d[2];
+    k.p2 = c.d[3];
+  } else {
+    k.k3 = c.d[2];
+    k.k4 = c.d[3];
+  }
+  return k;
+}
+
+CameraParams FromIntrinsics(const CameraIntrinsics& k) {
+  return {k.distortion, k.width, k.height, {k.fx, k.fy, k.cx, k.cy}, k.Coefficients()};
+}
 namespace {
 
 // The residual of one observation in camera 0 (no extrinsic block) or in a
@@ -25,7 +50,7 @@ struct ReprojectionError {
   template <class T>
   bool Residual(const T* k, const T* d, const T* p_C, T* r) const {
     T uv[2];
-    if (!Project(model, k, d, p_C, uv)) return false;  // behind the camera: Ceres backs off
+    if (!ProjectPoint(model, k, d, p_C, uv)) return false;  // behind the camera: Ceres backs off
     r[0] = uv[0] - T(z.x());
     r[1] = uv[1] - T(z.y());
     return true;

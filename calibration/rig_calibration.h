@@ -3,7 +3,7 @@
 // cameras, the pose of the target in every frame, and the cameras'
 // extrinsics to the first, from target corners seen in the images.
 //
-// Unknowns: per camera c, k_c = [fu, fv, cu, cv] and d_c (projection.h);
+// Unknowns: per camera c, k_c = [fu, fv, cu, cv] and d_c (models/camera_model.h);
 // per frame f, the target's pose in camera 0, T_C0_T(f) = (aa_C0_T, p_C0_T);
 // per camera c > 0, T_C0_Cc = (aa_C0_Cc, p_C0_Cc) (camera 0's is the identity).
 // An observation of target corner p_T in camera c of frame f at pixel z has
@@ -23,7 +23,8 @@
 #include <string>
 #include <vector>
 
-#include "calibration/projection.h"
+#include "calibration/transform_point.h"
+#include "models/camera_model.h"
 #include "calibration/target.h"
 
 namespace murk::calibration {
@@ -35,6 +36,11 @@ struct CameraParams {
   std::array<double, 4> k{};  // fu, fv, cu, cv [px]
   std::array<double, 4> d{};  // radtan: k1, k2, p1, p2; equidistant: k1..k4
 };
+
+/// The filter's intrinsics (models/camera_model.h) of a calibrated camera,
+/// and back: the same model, pinhole and four coefficients.
+CameraIntrinsics ToIntrinsics(const CameraParams& c);
+CameraParams FromIntrinsics(const CameraIntrinsics& k);
 
 /// Corner `corner_id` of the target seen by camera `camera` in frame `frame` at uv.
 struct Observation {

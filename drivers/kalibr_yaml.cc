@@ -110,6 +110,10 @@ CameraMount MountFromTransform(const Eigen::Isometry3d& T_B_C) {
   return m;
 }
 
+std::string SensorYamlDistortionName(DistortionModel m) {
+  return m == DistortionModel::kRadTan ? "radial-tangential" : "equidistant";
+}
+
 CameraCalibration ReadCameraSensorYaml(const std::string& path) {
   const SensorFile f = Load(path);
   CameraCalibration c;
@@ -129,14 +133,24 @@ CameraCalibration ReadCameraSensorYaml(const std::string& path) {
   c.intrinsics.cx = k[2];
   c.intrinsics.cy = k[3];
   const std::string distortion = f.Text("distortion_model");
-  if (distortion != "radial-tangential" && distortion != "radtan")
-    f.Fail("distortion_model", "'" + distortion + "': murk's camera model is radial-tangential",
+  if (distortion == "radial-tangential" || distortion == "radtan") {
+    c.intrinsics.distortion = DistortionModel::kRadTan;
+  } else if (distortion == "equidistant") {
+    c.intrinsics.distortion = DistortionModel::kEquidistant;
+  } else {
+    f.Fail("distortion_model", "'" + distortion + "': expected radial-tangential (radtan) or equidistant",
            f.root["distortion_model"]);
+  }
   const std::vector<double> d = f.Numbers(f.Required("distortion_coefficients"), "distortion_coefficients", 4);
   c.intrinsics.k1 = d[0];
   c.intrinsics.k2 = d[1];
-  c.intrinsics.p1 = d[2];
-  c.intrinsics.p2 = d[3];
+  if (c.intrinsics.distortion == DistortionModel::kRadTan) {
+    c.intrinsics.p1 = d[2];
+    c.intrinsics.p2 = d[3];
+  } else {
+    c.intrinsics.k3 = d[2];
+    c.intrinsics.k4 = d[3];
+  }
   c.mount = MountFromTransform(Transform(f));
   if (const YAML::Node m = f.root["murk_mount"]) {
     // murk's own recordings: the mount's angles as the simulator's rig had
@@ -221,8 +235,9 @@ void WriteCameraSensorYaml(const std::string& path, const SensorYamlCamera& c, c
 
 void WriteCameraSensorYaml(const std::string& path, const CameraCalibration& c, const std::string& comment) {
   const CameraIntrinsics& k = c.intrinsics;
+  const std::array<double, 4> d = k.Coefficients();
   const SensorYamlCamera s{c.mount.T_B_C(), c.rate_hz, k.width, k.height, {k.fx, k.fy, k.cx, k.cy},
-                           "radial-tangential", {k.k1, k.k2, k.p1, k.p2}};
+                           SensorYamlDistortionName(k.distortion), {d.begin(), d.end()}};
   WriteCameraSensorYaml(path, s, comment,
                         "timeshift_cam_imu: " + Number(-c.mount.time_offset_s) + "\nmurk_mount:\n  position_m: [" +
                             Number(c.mount.position_m.x()) + ", " + Number(c.mount.position_m.y()) + ", " +

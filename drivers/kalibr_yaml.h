@@ -2,8 +2,9 @@
 // of an ASL dataset's sensor folder):
 //   camera: T_BS (4×4, the sensor in the body frame: p_B = T_BS·p_S),
 //           rate_hz, resolution [w, h], camera_model pinhole,
-//           intrinsics [fu, fv, cu, cv], distortion_model radial-tangential,
-//           distortion_coefficients [k1, k2, p1, p2];
+//           intrinsics [fu, fv, cu, cv], distortion_model radial-tangential
+//           (or radtan; distortion_coefficients [k1, k2, p1, p2]) or
+//           equidistant ([k1, k2, k3, k4]): models/camera_model.h's two;
 //   imu:    rate_hz, gyroscope_noise_density [rad/s/√Hz],
 //           gyroscope_random_walk [rad/s²/√Hz], accelerometer_noise_density
 //           [m/s²/√Hz], accelerometer_random_walk [m/s³/√Hz].
@@ -27,6 +28,8 @@
 namespace murk::drivers {
 
 CameraCalibration ReadCameraSensorYaml(const std::string& path);
+/// sensor.yaml's distortion_model: "radial-tangential" or "equidistant".
+std::string SensorYamlDistortionName(DistortionModel m);
 ImuNoiseParams ReadImuSensorYaml(const std::string& path);
 
 /// A pinhole camera with any of Kalibr's distortion models, as sensor.yaml
@@ -42,8 +45,7 @@ struct SensorYamlCamera {
 };
 
 /// Writes `c` as a sensor.yaml (numbers to 17 significant digits), `extra`
-/// (YAML lines) appended.  ReadCameraSensorYaml takes it back when the
-/// model is radial-tangential.
+/// (YAML lines) appended.  ReadCameraSensorYaml takes it back.
 void WriteCameraSensorYaml(const std::string& path, const SensorYamlCamera& c, const std::string& comment,
                            const std::string& extra = "");
 

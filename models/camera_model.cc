@@ -2,25 +2,60 @@
 
 #include <Eigen/Dense>
 
+#include <cmath>
+
 namespace murk {
+
+CameraModel::CameraModel(const CameraIntrinsics& k) : k_(k), d_(k.Coefficients()) {
+  if (k.distortion == DistortionModel::kEquidistant && (k.p1 != 0.0 || k.p2 != 0.0))
+    throw ConfigError("intrinsics: p1, p2: an equidistant camera has k1..k4, not radtan's p1, p2");
+  if (k.distortion == DistortionModel::kRadTan && (k.k3 != 0.0 || k.k4 != 0.0))
+    throw ConfigError("intrinsics: k3, k4: a radtan camera has k1, k2, p1, p2 (k3 and k4 are equidistant's)");
+}
 
 Eigen::Vector2d CameraModel::Distort(const Eigen::Vector2d& x_n, Eigen::Matrix2d* J) const {
   const double x = x_n.x(), y = x_n.y();
+  Eigen::Vector2d d;
+  DistortPoint(k_.distortion, d_.data(), x, y, &d.x(), &d.y());
+  if (!J) return d;
   const double r2 = x * x + y * y;
-  const double radial = 1.0 + k_.k1 * r2 + k_.k2 * r2 * r2;
-  const Eigen::Vector2d d(x * radial + 2.0 * k_.p1 * x * y + k_.p2 * (r2 + 2.0 * x * x),
-                          y * radial + k_.p1 * (r2 + 2.0 * y * y) + 2.0 * k_.p2 * x * y);
-  if (J) {
+  if (k_.distortion == DistortionModel::kRadTan) {
+    const double radial = 1.0 + k_.k1 * r2 + k_.k2 * r2 * r2;
     const double dradial_dr2 = k_.k1 + 2.0 * k_.k2 * r2;  // ∂r²/∂x = 2x
     (*J)(0, 0) = radial + x * dradial_dr2 * 2.0 * x + 2.0 * k_.p1 * y + k_.p2 * 6.0 * x;
     (*J)(0, 1) = x * dradial_dr2 * 2.0 * y + 2.0 * k_.p1 * x + k_.p2 * 2.0 * y;
     (*J)(1, 0) = y * dradial_dr2 * 2.0 * x + k_.p1 * 2.0 * x + 2.0 * k_.p2 * y;
     (*J)(1, 1) = radial + y * dradial_dr2 * 2.0 * y + k_.p1 * 6.0 * y + 2.0 * k_.p2 * x;
+    return d;
   }
+  if (r2 <= 1e-16) {  // s = 1 and s'(r)/r·x_n·x_nᵀ = O(r²) (DistortPoint's cut)
+    J->setIdentity();
+    return d;
+  }
+  const double r = std::sqrt(r2), theta = std::atan(r), t2 = theta * theta;
+  const double theta_d = theta * (1.0 + t2 * (k_.k1 + t2 * (k_.k2 + t2 * (k_.k3 + t2 * k_.k4))));
+  const double dtheta_d = 1.0 + t2 * (3.0 * k_.k1 + t2 * (5.0 * k_.k2 + t2 * (7.0 * k_.k3 + t2 * 9.0 * k_.k4)));
+  const double s = theta_d / r;
+  const double ds_dr = (dtheta_d * r / (1.0 + r2) - theta_d) / r2;
+  *J = s * Eigen::Matrix2d::Identity() + (ds_dr / r) * x_n * x_n.transpose();
   return d;
 }
 
 Eigen::Vector2d CameraModel::Undistort(const Eigen::Vector2d& x_d) const {
+  if (k_.distortion == DistortionModel::kEquidistant) {
+    const double theta_d = x_d.norm();
+    if (theta_d < 1e-12) return x_d;
+    double theta = theta_d;
+    for (int i = 0; i < 20; ++i) {
+      const double t2 = theta * theta;
+      const double f = theta * (1.0 + t2 * (k_.k1 + t2 * (k_.k2 + t2 * (k_.k3 + t2 * k_.k4)))) - theta_d;
+      const double df = 1.0 + t2 * (3.0 * k_.k1 + t2 * (5.0 * k_.k2 + t2 * (7.0 * k_.k3 + t2 * 9.0 * k_.k4)));
+      const double step = f / df;
+      theta -= step;
+      if (std::abs(step) < 1e-15) break;
+    }
+    return x_d * (std::tan(theta) / theta_d);
+  }
   Eigen::Vector2d x = x_d;
   for (int i = 0; i < 20; ++i) {
     Eigen::Matrix2d J;

@@ -293,7 +293,7 @@ ordered_json WriteCamera(const fs::path& dir, const CameraViews& v, const RigPro
 
   const std::array<double, 8>& sig = s.sigma_camera[c];
   return {{"camera", v.camera},
-          {"model", Name(cam.model)},
+          {"model", NameOfValue(cam.model)},
           {"resolution", {cam.width, cam.height}},
           {"intrinsics", Vec(cam.k)},
           {"distortion", Vec(cam.d)},
@@ -308,7 +308,7 @@ ordered_json WriteCamera(const fs::path& dir, const CameraViews& v, const RigPro
 }
 
 drivers::SensorYamlCamera SensorYaml(const CameraParams& c, const Eigen::Isometry3d& T_BS, double rate_hz) {
-  return {T_BS, rate_hz, c.width, c.height, c.k, SensorYamlName(c.model), Vec(c.d)};
+  return {T_BS, rate_hz, c.width, c.height, c.k, drivers::SensorYamlDistortionName(c.model), Vec(c.d)};
 }
 
 // The dataset's own sensor.yaml rate, or 20 Hz.
@@ -346,14 +346,14 @@ void PrintDifference(const char* label, const std::array<double, 4>& k, const Ca
 void PrintCamera(const CameraViews& v, const CameraParams& cam, const std::array<double, 8>& sigma, double rms,
                  const OpenCvCalibration& ocv, const std::optional<CameraCalibration>& ref) {
   std::printf("%s (%s)          fu        fv        cu        cv  %10s %10s %10s %10s   RMS px\n", v.camera.c_str(),
-              Name(cam.model).c_str(), "k1", "k2", cam.model == DistortionModel::kRadTan ? "p1" : "k3",
+              NameOfValue(cam.model), "k1", "k2", cam.model == DistortionModel::kRadTan ? "p1" : "k3",
               cam.model == DistortionModel::kRadTan ? "p2" : "k4");
   PrintRow("murk (Ceres)", cam.k, cam.d, rms);
   PrintRow("  1 sigma", {sigma[0], sigma[1], sigma[2], sigma[3]}, {sigma[4], sigma[5], sigma[6], sigma[7]}, {});
   PrintRow("OpenCV radtan", ocv.camera.k, ocv.camera.d, ocv.rms_px);
   if (!ref) return;
   const CameraIntrinsics& r = ref->intrinsics;
-  PrintRow("reference", {r.fx, r.fy, r.cx, r.cy}, {r.k1, r.k2, r.p1, r.p2}, {});
+  PrintRow("reference", {r.fx, r.fy, r.cx, r.cy}, r.Coefficients(), {});
   PrintDifference("murk - reference", cam.k, r);
   PrintDifference("OpenCV - reference", ocv.camera.k, r);
 }
@@ -365,7 +365,8 @@ std::optional<CameraCalibration> Reference(const CalibrateOptions& o, std::size_
 
 ordered_json ReferenceJson(const CameraCalibration& r) {
   const CameraIntrinsics& k = r.intrinsics;
-  return {{"intrinsics", {k.fx, k.fy, k.cx, k.cy}}, {"distortion", {k.k1, k.k2, k.p1, k.p2}}};
+  const std::array<double, 4> d = k.Coefficients();
+  return {{"intrinsics", {k.fx, k.fy, k.cx, k.cy}}, {"model", NameOfValue(k.distortion)}, {"distortion", d}};
 }
 
 // Everything both commands do before solving: the target, the detections
@@ -459,7 +460,7 @@ int CalibrateIntrinsics(const CalibrateOptions& o) {
   if (ref) j["reference"] = ReferenceJson(*ref);
   drivers::WriteCameraSensorYaml((out.dir() / "sensor.yaml").string(),
                                  SensorYaml(s.cameras[0], Eigen::Isometry3d::Identity(), RateOf(v)),
-                                 v.camera + ", murk calibrate intrinsics (" + Name(o.model) +
+                                 v.camera + ", murk calibrate intrinsics (" + NameOfValue(o.model) +
                                      "); T_BS not calibrated (the identity)");
   WriteText(out.dir() / "calibration.json", j.dump(2) + "\n");
   WriteText(out.dir() / "views.csv", views_csv);
@@ -552,7 +553,7 @@ int CalibrateStereo(const CalibrateOptions& o) {
     fs::create_directories(out.dir() / prep.cams[cu].camera);
     drivers::WriteCameraSensorYaml((out.dir() / prep.cams[cu].camera / "sensor.yaml").string(),
                                    SensorYaml(s.cameras[cu], s.T_C0_C[cu], RateOf(prep.cams[cu])),
-                                   prep.cams[cu].camera + ", murk calibrate stereo (" + Name(o.model) +
+                                   prep.cams[cu].camera + ", murk calibrate stereo (" + NameOfValue(o.model) +
                                        "); body frame = " + v0.camera + "'s");
   }
   ordered_json j = {{"cameras", cams},
@@ -610,7 +611,7 @@ int CalibrateStereo(const CalibrateOptions& o) {
 namespace {
 
 // The camera a calibrate imu assumes: a calibration.json of calibrate
-// intrinsics (either model) or a sensor.yaml (radial-tangential).
+// intrinsics or a sensor.yaml (either model).
 CameraParams KnownCamera(const std::string& file) {
   CameraParams c;
   if (fs::path(file).extension() == ".json") {
@@ -635,12 +636,7 @@ CameraParams KnownCamera(const std::string& file) {
     }
     return c;
   }
-  const CameraIntrinsics k = drivers::ReadCameraSensorYaml(file).intrinsics;
-  c.width = k.width;
-  c.height = k.height;
-  c.k = {k.fx, k.fy, k.cx, k.cy};
-  c.d = {k.k1, k.k2, k.p1, k.p2};
-  return c;
+  return FromIntrinsics(drivers::ReadCameraSensorYaml(file).intrinsics);
 }
 
 }  // namespace

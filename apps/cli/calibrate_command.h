@@ -28,7 +28,7 @@
 #include <string>
 #include <vector>
 
-#include "calibration/projection.h"
+#include "models/camera_model.h"
 
 namespace murk::calibration {
 

@@ -20,7 +20,7 @@
 #include "models/params.h"
 #include "calibration/image_set.h"
 #include "calibration/opencv_calibration.h"
-#include "calibration/projection.h"
+#include "calibration/transform_point.h"
 #include "calibration/rig_calibration.h"
 #include "calibration/target.h"
 
@@ -37,7 +37,7 @@ constexpr std::array<double, 4> kEquidistant{-0.0125, 0.045, -0.052, 0.018};
 Eigen::Vector2d ProjectD(DistortionModel m, const std::array<double, 4>& k, const std::array<double, 4>& d,
                          const Eigen::Vector3d& p) {
   Eigen::Vector2d uv;
-  EXPECT_TRUE(Project(m, k.data(), d.data(), p.data(), uv.data()));
+  EXPECT_TRUE(ProjectPoint(m, k.data(), d.data(), p.data(), uv.data()));
   return uv;
 }
 
@@ -73,7 +73,7 @@ TEST(Projection, EquidistantIsOpenCvFisheye) {
 TEST(Projection, BehindTheCameraIsRefused) {
   const Eigen::Vector3d p(0.1, 0.1, -1.0);
   Eigen::Vector2d uv(7, 7);
-  EXPECT_FALSE(Project(DistortionModel::kRadTan, kK.data(), kRadTan.data(), p.data(), uv.data()));
+  EXPECT_FALSE(ProjectPoint(DistortionModel::kRadTan, kK.data(), kRadTan.data(), p.data(), uv.data()));
   EXPECT_EQ(uv, Eigen::Vector2d(7, 7));
 }
 
@@ -88,18 +88,18 @@ TEST(Projection, AutomaticJacobianMatchesFiniteDifferences) {
     Jet x[11];
     for (int i = 0; i < 11; ++i) x[i] = Jet(x0[i], i);
     Jet uv[2];
-    ASSERT_TRUE(Project(m, x, x + 4, x + 8, uv));
+    ASSERT_TRUE(ProjectPoint(m, x, x + 4, x + 8, uv));
     Eigen::MatrixXd J(2, 11);
     J.row(0) = uv[0].v.transpose();
     J.row(1) = uv[1].v.transpose();
     const auto f = [&](const Eigen::VectorXd& delta) {
       const Eigen::VectorXd xs = x0 + delta;
       Eigen::Vector2d a, b;
-      Project(m, x0.data(), x0.data() + 4, x0.data() + 8, b.data());
-      Project(m, xs.data(), xs.data() + 4, xs.data() + 8, a.data());
+      ProjectPoint(m, x0.data(), x0.data() + 4, x0.data() + 8, b.data());
+      ProjectPoint(m, xs.data(), xs.data() + 4, xs.data() + 8, a.data());
       return Eigen::VectorXd(a - b);
     };
-    estimator::testing::ExpectJacobianMatchesFiniteDifference(Name(m), f, J, 1e-6, 1e-6);
+    estimator::testing::ExpectJacobianMatchesFiniteDifference(NameOfValue(m), f, J, 1e-6, 1e-6);
   }
 }
 
@@ -310,7 +310,7 @@ Synthetic MakeViews(const Target& target, const std::vector<CameraParams>& cams,
       for (int id = 0; id < target.corner_count(); ++id) {
         const Eigen::Vector3d p_C = T_C_T * target.Point(id);
         Eigen::Vector2d uv;
-        if (!Project(cams[c].model, cams[c].k.data(), cams[c].d.data(), p_C.data(), uv.data())) continue;
+        if (!ProjectPoint(cams[c].model, cams[c].k.data(), cams[c].d.data(), p_C.data(), uv.data())) continue;
         if (uv.x() < 5 || uv.y() < 5 || uv.x() > cams[c].width - 6 || uv.y() > cams[c].height - 6) continue;
         frame[c].ids.push_back(id);
         frame[c].uv.push_back(uv + Eigen::Vector2d(noise(rng), noise(rng)));
@@ -346,9 +346,9 @@ RigProblem MonoProblem(const Target& target, const Synthetic& s, DistortionModel
 void ExpectRecovered(const CameraParams& truth, const RigSolution& s, std::size_t c, double noise_px) {
   const CameraParams& est = s.cameras[c];
   for (std::size_t i = 0; i < 4; ++i) {
-    EXPECT_NEAR(est.k[i], truth.k[i], 0.3) << Name(truth.model) << " k[" << i << "]";
-    EXPECT_LE(std::abs(est.k[i] - truth.k[i]), 4.0 * s.sigma_camera[c][i]) << Name(truth.model) << " k[" << i << "]";
-    EXPECT_LE(std::abs(est.d[i] - truth.d[i]), 4.0 * s.sigma_camera[c][4 + i]) << Name(truth.model) << " d[" << i << "]";
+    EXPECT_NEAR(est.k[i], truth.k[i], 0.3) << NameOfValue(truth.model) << " k[" << i << "]";
+    EXPECT_LE(std::abs(est.k[i] - truth.k[i]), 4.0 * s.sigma_camera[c][i]) << NameOfValue(truth.model) << " k[" << i << "]";
+    EXPECT_LE(std::abs(est.d[i] - truth.d[i]), 4.0 * s.sigma_camera[c][4 + i]) << NameOfValue(truth.model) << " d[" << i << "]";
     EXPECT_GT(s.sigma_camera[c][i], 0.0);
   }
   // |r| of 2-D Gaussian noise: RMS σ·√2, a little less for the fitted parameters.
@@ -406,10 +406,10 @@ TEST(SolveTargetPose, RecoversThePoseAndDropsOutliers) {
       int outliers = 0;
       const Eigen::Isometry3d T = SolveTargetPose(target, camera, d, &rms, &outliers);
       const Eigen::Isometry3d& truth = s.T_C0_T[f];
-      EXPECT_LT(Eigen::AngleAxisd(truth.linear().transpose() * T.linear()).angle() * 180 / M_PI, 0.2) << Name(m);
-      EXPECT_LT((T.translation() - truth.translation()).norm(), 3e-3) << Name(m);
-      EXPECT_EQ(outliers, 3) << Name(m);
-      EXPECT_NEAR(rms, 0.2 * std::sqrt(2.0), 0.08) << Name(m);
+      EXPECT_LT(Eigen::AngleAxisd(truth.linear().transpose() * T.linear()).angle() * 180 / M_PI, 0.2) << NameOfValue(m);
+      EXPECT_LT((T.translation() - truth.translation()).norm(), 3e-3) << NameOfValue(m);
+      EXPECT_EQ(outliers, 3) << NameOfValue(m);
+      EXPECT_NEAR(rms, 0.2 * std::sqrt(2.0), 0.08) << NameOfValue(m);
       // The pose is the one of the view without the three: they had no say.
       Detection clean;
       for (std::size_t i = 0; i < d.size(); ++i)
@@ -417,8 +417,8 @@ TEST(SolveTargetPose, RecoversThePoseAndDropsOutliers) {
       int clean_outliers = -1;
       const Eigen::Isometry3d T_clean = SolveTargetPose(target, camera, clean, nullptr, &clean_outliers);
       EXPECT_EQ(clean_outliers, 0);
-      EXPECT_LT(Eigen::AngleAxisd(T_clean.linear().transpose() * T.linear()).angle(), 1e-5) << Name(m);  // solver tolerance
-      EXPECT_LT((T.translation() - T_clean.translation()).norm(), 1e-5) << Name(m);
+      EXPECT_LT(Eigen::AngleAxisd(T_clean.linear().transpose() * T.linear()).angle(), 1e-5) << NameOfValue(m);  // solver tolerance
+      EXPECT_LT((T.translation() - T_clean.translation()).norm(), 1e-5) << NameOfValue(m);
     }
   }
 }
@@ -459,6 +459,28 @@ TEST(SyntheticCalibration, RecoversStereoExtrinsics) {
   EXPECT_LT(Eigen::AngleAxisd(T.linear().transpose() * T_C0_C1.linear()).angle(), 0.05 * M_PI / 180);
   const Eigen::Vector3d sigma_t = sol.covariance_T_C0_C[1].bottomRightCorner<3, 3>().diagonal().cwiseSqrt();
   for (int i = 0; i < 3; ++i) EXPECT_LE(std::abs(dt[i]), 4 * sigma_t[i]) << "translation " << i;
+}
+
+// The filter flies on whatever the calibrator writes: a calibrated camera
+// of either model, as the filter's intrinsics, projects every point to the
+// pixel the calibration's own residuals used, and converts back exactly.
+TEST(Projection, TheFiltersCameraIsTheCalibratorsCamera) {
+  for (const DistortionModel m : {DistortionModel::kRadTan, DistortionModel::kEquidistant}) {
+    const CameraParams c = Camera(m);
+    const CameraIntrinsics k = ToIntrinsics(c);
+    EXPECT_EQ(k.distortion, m);
+    const CameraParams back = FromIntrinsics(k);
+    EXPECT_EQ(back.k, c.k);
+    EXPECT_EQ(back.d, c.d);
+    const CameraModel filter(k);
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.4, -0.3, 1.0), Eigen::Vector3d(-0.7, 0.45, 1.2),
+                                     Eigen::Vector3d(0.0, 0.0, 3.0)}) {
+      Eigen::Vector2d uv_filter;
+      ASSERT_TRUE(filter.Project(p, &uv_filter)) << NameOfValue(m) << " " << p.transpose();
+      EXPECT_LT((uv_filter - ProjectD(m, c.k, c.d, p)).norm(), 1e-9) << NameOfValue(m) << " " << p.transpose();
+      EXPECT_LT((filter.Unproject(uv_filter) - p.normalized()).norm(), 1e-9) << NameOfValue(m);
+    }
+  }
 }
 
 }  // namespace

@@ -149,8 +149,8 @@ TEST_F(Euroc, BadDatasetsNameTheFileAndLineOrKey) {
   std::string text = kCameraYaml;
   Write("mav0/cam0/sensor.yaml", text.substr(0, text.find("intrinsics:")));
   EXPECT_EQ(ErrorOpening(), yaml + ": intrinsics: missing");
-  Write("mav0/cam0/sensor.yaml", std::string(kCameraYaml).replace(std::string(kCameraYaml).find("radial-tangential"), 17, "equidistant"));
-  EXPECT_EQ(ErrorOpening(), yaml + ":14: distortion_model: 'equidistant': murk's camera model is radial-tangential");
+  Write("mav0/cam0/sensor.yaml", std::string(kCameraYaml).replace(std::string(kCameraYaml).find("radial-tangential"), 17, "fov"));
+  EXPECT_EQ(ErrorOpening(), yaml + ":14: distortion_model: 'fov': expected radial-tangential (radtan) or equidistant");
   Write("mav0/cam0/sensor.yaml", std::string(kCameraYaml).replace(std::string(kCameraYaml).find("[64, 48]"), 8, "[64, x]"));
   EXPECT_EQ(ErrorOpening(), yaml + ":11: resolution: expected a number");
   SetUp();
@@ -199,6 +199,20 @@ TEST(KalibrYaml, WrittenCalibrationReadsBackExactly) {
   EXPECT_EQ(r.mount.position_m, c.mount.position_m);
   EXPECT_EQ(r.mount.rotation_rpy_rad, c.mount.rotation_rpy_rad);
   EXPECT_EQ(r.mount.time_offset_s, c.mount.time_offset_s);
+  EXPECT_EQ(r.intrinsics.distortion, DistortionModel::kRadTan);
+
+  // An equidistant (fisheye) camera, as murk calibrate --model equidistant
+  // writes it, reads back with its four coefficients.
+  CameraCalibration fisheye = c;
+  fisheye.intrinsics.distortion = DistortionModel::kEquidistant;
+  fisheye.intrinsics.p1 = fisheye.intrinsics.p2 = 0.0;
+  fisheye.intrinsics.k3 = -0.052;
+  fisheye.intrinsics.k4 = 0.018 / 7.0;
+  WriteCameraSensorYaml((dir / "fisheye.yaml").string(), fisheye, "cam0, equidistant");
+  const CameraCalibration rf = ReadCameraSensorYaml((dir / "fisheye.yaml").string());
+  EXPECT_EQ(rf.intrinsics.distortion, DistortionModel::kEquidistant);
+  EXPECT_EQ(rf.intrinsics.Coefficients(), fisheye.intrinsics.Coefficients());
+  EXPECT_EQ(rf.intrinsics.p1, 0.0);
 
   ImuNoiseParams imu;
   imu.gyro_noise_density_rad_s_rthz = 1.0 / 3.0;
