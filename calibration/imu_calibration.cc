@@ -111,34 +111,30 @@ struct Pair {
   std::size_t k, l;
 };
 
-}  // namespace
+// The camera's rate between consecutive frames k and k + 1, at the
+// midpoint of their stamps [s after the gyro's t0].
+struct CameraRate {
+  double mid_s;
+  Eigen::Vector3d omega_C;
+  std::size_t k;
+};
 
-Eigen::Quaterniond IntegrateGyro(const std::vector<ImuSample>& imu, std::int64_t t0_ns, double a, double b,
-                                 const Eigen::Vector3d& gyro_bias) {
-  const Gyro g(imu, t0_ns);
-  double q[4];
-  Integrate(g, a, b, gyro_bias.data(), q);
-  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
-}
-
-ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, const std::vector<ImuSample>& imu,
-                                  const std::string& what, const ImuCalibrationParams& params) {
-  if (imu.size() < 2) throw ConfigError(what + ": fewer than 2 IMU samples");
-  const Gyro gyro(imu, imu.front().t_ns);
-  // Frames whose stamps, shifted by any offset in the search range, the gyro covers.
+// The frames whose stamps, shifted by any offset in the search range, the gyro covers.
+std::vector<CameraOrientation> FramesInsideGyro(const std::vector<CameraOrientation>& camera, const Gyro& gyro,
+                                                const ImuCalibrationParams& params) {
   const double margin = params.max_offset_s + 1e-3;
   std::vector<CameraOrientation> frames;
   for (const CameraOrientation& c : camera) {
     const double s = gyro.Seconds(c.s_ns);
     if (s - margin >= gyro.tau.front() && s + margin <= gyro.tau.back()) frames.push_back(c);
   }
+  return frames;
+}
 
-  // Step 1: the rates of consecutive frames and the offset of best correlation.
-  struct CameraRate {
-    double mid_s;
-    Eigen::Vector3d omega_C;
-    std::size_t k;
-  };
+// Step 1, the rates: ω_C = Log(R_T_C(k)ᵀ·R_T_C(k+1)) / Δt, for frames at
+// most max_gap_s apart; at least 10.
+std::vector<CameraRate> CameraRates(const std::vector<CameraOrientation>& frames, const Gyro& gyro,
+                                    const ImuCalibrationParams& params, const std::string& what) {
   std::vector<CameraRate> rates;
   for (std::size_t k = 0; k + 1 < frames.size(); ++k) {
     const double dt = 1e-9 * static_cast<double>(frames[k + 1].s_ns - frames[k].s_ns);
@@ -149,6 +145,14 @@ ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, 
   if (rates.size() < 10)
     throw ConfigError(what + ": " + std::to_string(rates.size()) +
                       " pairs of consecutive frames with the target inside the IMU's recording, at least 10 needed");
+  return rates;
+}
+
+// Step 1, the offset: the t_d (1 ms grid, then a parabola through the best
+// three) of the largest correlation between |ω_C| and |ω_B(t − t_d)|; into
+// out.correlation_offset_s and out.correlation (at least 0.5).
+void CorrelationOffset(const std::vector<CameraRate>& rates, const Gyro& gyro, const ImuCalibrationParams& params,
+                       const std::string& what, ImuCalibration& out) {
   std::vector<double> camera_norm;
   for (const CameraRate& r : rates) camera_norm.push_back(r.omega_C.norm());
   auto correlation_at = [&](double t_d) {
@@ -164,7 +168,6 @@ ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, 
     const double rho = correlation_at(i * kStep);
     if (rho > best_rho) best_rho = rho, best = i;
   }
-  ImuCalibration out;
   out.correlation_offset_s = best * kStep;
   if (best > -steps && best < steps) {
     const double y0 = correlation_at((best - 1) * kStep), y2 = correlation_at((best + 1) * kStep);
@@ -180,11 +183,15 @@ ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, 
                   out.correlation, 1e3 * out.correlation_offset_s);
     throw ConfigError(what + b);
   }
+}
 
-  // Step 2: Kabsch.  H = Σ ω_C·ω_Bᵀ = U·S·Vᵀ, R_B_C = V·diag(1, 1, d)·Uᵀ.
+// Step 2: Kabsch.  H = Σ ω_C·ω_Bᵀ = U·S·Vᵀ, R_B_C = V·diag(1, 1, d)·Uᵀ.
+// Refused when the gyro's RMS rate about its weakest axis is below 0.05 rad/s.
+Eigen::Matrix3d KabschRotation(const std::vector<CameraRate>& rates, const Gyro& gyro, double t_d,
+                               const std::string& what) {
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero(), spread = Eigen::Matrix3d::Zero();
   for (const CameraRate& r : rates) {
-    const Eigen::Vector3d w_B = gyro.At(r.mid_s - out.correlation_offset_s);
+    const Eigen::Vector3d w_B = gyro.At(r.mid_s - t_d);
     H += r.omega_C * w_B.transpose();
     spread += w_B * w_B.transpose();
   }
@@ -201,84 +208,131 @@ ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, 
   }
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   const double d = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  out.kabsch_R_B_C = svd.matrixV() * Eigen::Vector3d(1.0, 1.0, d).asDiagonal() * svd.matrixU().transpose();
+  return svd.matrixV() * Eigen::Vector3d(1.0, 1.0, d).asDiagonal() * svd.matrixU().transpose();
+}
 
-  // Step 3: Ceres.
-  std::vector<Pair> pairs;
-  for (const int span : params.spans)
-    for (std::size_t k = 0; k + static_cast<std::size_t>(span) < frames.size(); ++k) {
-      const std::size_t l = k + static_cast<std::size_t>(span);
-      if (1e-9 * static_cast<double>(frames[l].s_ns - frames[k].s_ns) <= params.max_gap_s * span) pairs.push_back({k, l});
-    }
-  const Eigen::AngleAxisd start(out.kabsch_R_B_C);
-  double aa[3] = {start.angle() * start.axis().x(), start.angle() * start.axis().y(), start.angle() * start.axis().z()};
-  double t_d = out.correlation_offset_s;
-  double bias[3] = {0.0, 0.0, 0.0};
-  auto cost_of = [&](const Pair& p) {
-    const Eigen::Quaterniond m = (frames[p.k].q_T_C.conjugate() * frames[p.l].q_T_C).conjugate();
-    return PairCost{&gyro, gyro.Seconds(frames[p.k].s_ns), gyro.Seconds(frames[p.l].s_ns), {m.w(), m.x(), m.y(), m.z()}};
-  };
-  auto residual_of = [&](const Pair& p) {
-    double r[3];
-    cost_of(p)(aa, &t_d, bias, r);
-    return Eigen::Vector3d(r[0], r[1], r[2]).norm();
-  };
-  std::vector<bool> inlier(pairs.size(), true);
-  for (int pass = 0; pass < 2; ++pass) {
-    ceres::Problem problem;
-    for (std::size_t i = 0; i < pairs.size(); ++i)
-      if (inlier[i]) problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<PairCost, 3, 3, 1, 3>(new PairCost(cost_of(pairs[i]))), new ceres::HuberLoss(params.huber_rad), aa, &t_d, bias);
-    problem.SetParameterLowerBound(&t_d, 0, -params.max_offset_s);
-    problem.SetParameterUpperBound(&t_d, 0, params.max_offset_s);
-    ceres::Solver::Options options;
-    options.linear_solver_type = ceres::DENSE_QR;
-    options.max_num_iterations = params.max_iterations;
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    out.iterations += static_cast<int>(summary.iterations.size());
-    out.converged = summary.termination_type == ceres::CONVERGENCE;
-    double sum = 0.0;
-    int n = 0;
-    std::vector<double> norms(pairs.size());
-    for (std::size_t i = 0; i < pairs.size(); ++i) {
-      norms[i] = residual_of(pairs[i]);
-      if (inlier[i]) sum += norms[i] * norms[i], ++n;
-    }
-    out.rms_rad = std::sqrt(sum / std::max(n, 1));
-    out.pairs_used = n;
-    if (pass == 1) {
-      ceres::Covariance::Options co;
-      ceres::Covariance covariance(co);
-      const std::vector<std::pair<const double*, const double*>> blocks = {
-          {aa, aa}, {&t_d, &t_d}, {bias, bias}};
-      if (!covariance.Compute(blocks, &problem))
-        throw ConfigError(what + ": the motion does not determine the rotation and time offset (singular covariance)");
-      Eigen::Matrix<double, 3, 3, Eigen::RowMajor> C_aa, C_b;
-      double C_t = 0.0;
-      covariance.GetCovarianceBlock(aa, aa, C_aa.data());
-      covariance.GetCovarianceBlock(&t_d, &t_d, &C_t);
-      covariance.GetCovarianceBlock(bias, bias, C_b.data());
-      const double s2 = sum / std::max(1, 3 * n - 7);
-      // δθ about B's axes = J_l(aa)·δaa, the left Jacobian J_l(φ) = J_r(φ)ᵀ.
-      const Eigen::Matrix3d J = RightJacobian(Eigen::Vector3d(aa[0], aa[1], aa[2])).transpose();
-      out.rotation_sigma_rad = (s2 * J * C_aa * J.transpose()).diagonal().cwiseSqrt();
-      out.time_offset_sigma_s = std::sqrt(s2 * C_t);
-      out.gyro_bias_sigma = (s2 * C_b).diagonal().cwiseSqrt();
-      break;
-    }
-    for (std::size_t i = 0; i < pairs.size(); ++i)
-      if (norms[i] > params.outlier_factor * out.rms_rad) inlier[i] = false;
+// Step 3: the pairs (k, k + span) of frames close enough in time, and the
+// Ceres problem over R_B_C (angle-axis), t_d and the gyro bias on them.
+class RotationOffsetProblem {
+ public:
+  RotationOffsetProblem(const std::vector<CameraOrientation>& frames, const Gyro& gyro,
+                        const ImuCalibrationParams& params, const Eigen::Matrix3d& R_B_C, double t_d)
+      : frames_(frames), gyro_(gyro), params_(params), t_d_(t_d) {
+    for (const int span : params.spans)
+      for (std::size_t k = 0; k + static_cast<std::size_t>(span) < frames.size(); ++k) {
+        const std::size_t l = k + static_cast<std::size_t>(span);
+        if (1e-9 * static_cast<double>(frames[l].s_ns - frames[k].s_ns) <= params.max_gap_s * span)
+          pairs_.push_back({k, l});
+      }
+    const Eigen::AngleAxisd start(R_B_C);
+    for (int i = 0; i < 3; ++i) aa_[i] = start.angle() * start.axis()(i);
   }
-  out.pairs_dropped = static_cast<int>(std::count(inlier.begin(), inlier.end(), false));
-  const Eigen::Vector3d aa_v(aa[0], aa[1], aa[2]);
-  out.R_B_C = aa_v.norm() > 0 ? Eigen::AngleAxisd(aa_v.norm(), aa_v.normalized()).toRotationMatrix()
-                              : Eigen::Matrix3d::Identity();
-  out.time_offset_s = t_d;
-  out.gyro_bias = Eigen::Vector3d(bias[0], bias[1], bias[2]);
+
+  /// Two passes (the second without the pairs beyond outlier_factor × RMS)
+  /// and the 1σ of the solution, into `out`.
+  void Solve(const std::string& what, ImuCalibration& out) {
+    std::vector<bool> inlier(pairs_.size(), true);
+    for (int pass = 0; pass < 2; ++pass) {
+      ceres::Problem problem;
+      for (std::size_t i = 0; i < pairs_.size(); ++i)
+        if (inlier[i])
+          problem.AddResidualBlock(new ceres::AutoDiffCostFunction<PairCost, 3, 3, 1, 3>(new PairCost(CostOf(pairs_[i]))),
+                                   new ceres::HuberLoss(params_.huber_rad), aa_, &t_d_, bias_);
+      problem.SetParameterLowerBound(&t_d_, 0, -params_.max_offset_s);
+      problem.SetParameterUpperBound(&t_d_, 0, params_.max_offset_s);
+      ceres::Solver::Options options;
+      options.linear_solver_type = ceres::DENSE_QR;
+      options.max_num_iterations = params_.max_iterations;
+      ceres::Solver::Summary summary;
+      ceres::Solve(options, &problem, &summary);
+      out.iterations += static_cast<int>(summary.iterations.size());
+      out.converged = summary.termination_type == ceres::CONVERGENCE;
+      double sum = 0.0;
+      int n = 0;
+      std::vector<double> norms(pairs_.size());
+      for (std::size_t i = 0; i < pairs_.size(); ++i) {
+        norms[i] = ResidualOf(pairs_[i]);
+        if (inlier[i]) sum += norms[i] * norms[i], ++n;
+      }
+      out.rms_rad = std::sqrt(sum / std::max(n, 1));
+      out.pairs_used = n;
+      if (pass == 1) {
+        Sigmas(problem, sum / std::max(1, 3 * n - 7), what, out);
+        break;
+      }
+      for (std::size_t i = 0; i < pairs_.size(); ++i)
+        if (norms[i] > params_.outlier_factor * out.rms_rad) inlier[i] = false;
+    }
+    out.pairs_dropped = static_cast<int>(std::count(inlier.begin(), inlier.end(), false));
+    const Eigen::Vector3d aa_v(aa_[0], aa_[1], aa_[2]);
+    out.R_B_C = aa_v.norm() > 0 ? Eigen::AngleAxisd(aa_v.norm(), aa_v.normalized()).toRotationMatrix()
+                                : Eigen::Matrix3d::Identity();
+    out.time_offset_s = t_d_;
+    out.gyro_bias = Eigen::Vector3d(bias_[0], bias_[1], bias_[2]);
+  }
+
+ private:
+  PairCost CostOf(const Pair& p) const {
+    const Eigen::Quaterniond m = (frames_[p.k].q_T_C.conjugate() * frames_[p.l].q_T_C).conjugate();
+    return PairCost{&gyro_, gyro_.Seconds(frames_[p.k].s_ns), gyro_.Seconds(frames_[p.l].s_ns),
+                    {m.w(), m.x(), m.y(), m.z()}};
+  }
+  double ResidualOf(const Pair& p) const {
+    double r[3];
+    CostOf(p)(aa_, &t_d_, bias_, r);
+    return Eigen::Vector3d(r[0], r[1], r[2]).norm();
+  }
+  // The covariance scaled by the residual variance s2: the rotation's 1σ
+  // about B's axes (δθ = J_l(aa)·δaa, J_l(φ) = J_r(φ)ᵀ), t_d's and the bias's.
+  void Sigmas(ceres::Problem& problem, double s2, const std::string& what, ImuCalibration& out) {
+    ceres::Covariance::Options co;
+    ceres::Covariance covariance(co);
+    const std::vector<std::pair<const double*, const double*>> blocks = {{aa_, aa_}, {&t_d_, &t_d_}, {bias_, bias_}};
+    if (!covariance.Compute(blocks, &problem))
+      throw ConfigError(what + ": the motion does not determine the rotation and time offset (singular covariance)");
+    Eigen::Matrix<double, 3, 3, Eigen::RowMajor> C_aa, C_b;
+    double C_t = 0.0;
+    covariance.GetCovarianceBlock(aa_, aa_, C_aa.data());
+    covariance.GetCovarianceBlock(&t_d_, &t_d_, &C_t);
+    covariance.GetCovarianceBlock(bias_, bias_, C_b.data());
+    const Eigen::Matrix3d J = RightJacobian(Eigen::Vector3d(aa_[0], aa_[1], aa_[2])).transpose();
+    out.rotation_sigma_rad = (s2 * J * C_aa * J.transpose()).diagonal().cwiseSqrt();
+    out.time_offset_sigma_s = std::sqrt(s2 * C_t);
+    out.gyro_bias_sigma = (s2 * C_b).diagonal().cwiseSqrt();
+  }
+
+  const std::vector<CameraOrientation>& frames_;
+  const Gyro& gyro_;
+  const ImuCalibrationParams& params_;
+  std::vector<Pair> pairs_;
+  double aa_[3];
+  double t_d_;
+  double bias_[3] = {0.0, 0.0, 0.0};
+};
+
+}  // namespace
+
+Eigen::Quaterniond IntegrateGyro(const std::vector<ImuSample>& imu, std::int64_t t0_ns, double a, double b,
+                                 const Eigen::Vector3d& gyro_bias) {
+  const Gyro g(imu, t0_ns);
+  double q[4];
+  Integrate(g, a, b, gyro_bias.data(), q);
+  return Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+}
+
+ImuCalibration CalibrateCameraImu(const std::vector<CameraOrientation>& camera, const std::vector<ImuSample>& imu,
+                                  const std::string& what, const ImuCalibrationParams& params) {
+  if (imu.size() < 2) throw ConfigError(what + ": fewer than 2 IMU samples");
+  const Gyro gyro(imu, imu.front().t_ns);
+  const std::vector<CameraOrientation> frames = FramesInsideGyro(camera, gyro, params);
+  const std::vector<CameraRate> rates = CameraRates(frames, gyro, params, what);
+  ImuCalibration out;
+  CorrelationOffset(rates, gyro, params, what, out);
+  out.kabsch_R_B_C = KabschRotation(rates, gyro, out.correlation_offset_s, what);
+  RotationOffsetProblem(frames, gyro, params, out.kabsch_R_B_C, out.correlation_offset_s).Solve(what, out);
   for (const CameraRate& r : rates)
     out.rates.push_back({frames[r.k].s_ns + (frames[r.k + 1].s_ns - frames[r.k].s_ns) / 2, out.R_B_C * r.omega_C,
-                         gyro.At(r.mid_s - t_d) - out.gyro_bias});
+                         gyro.At(r.mid_s - out.time_offset_s) - out.gyro_bias});
   return out;
 }
 

@@ -153,21 +153,48 @@ cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const 
 
 CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render_depth_m,
                                 const ImagingConditions& c, std::int64_t t_ns) {
-  const ThermalCameraParams& p = params_;
   if (t_ns >= next_ffc_ns_) {
     ForceFfc(t_ns);
-    next_ffc_ns_ += ToNanoseconds(p.ffc_period_s);
+    next_ffc_ns_ += ToNanoseconds(params_.ffc_period_s);
   }
-  if (Frozen(t_ns)) {
-    CameraFrame frozen = last_;
-    frozen.image.t_ns = t_ns;
-    frozen.image.frozen = true;
-    if (!frozen.dust_free.data.empty()) {
-      frozen.dust_free.t_ns = t_ns;
-      frozen.dust_free.frozen = true;
-    }
-    return frozen;
+  if (Frozen(t_ns)) return FrozenFrame(t_ns);
+  StepDrift(t_ns);
+
+  CameraFrame frame;
+  frame.depth_m = geometry_.Nearest(render_depth_m);
+  frame.dust_label = cv::Mat::zeros(frame.depth_m.rows, frame.depth_m.cols, CV_8U);
+  // The emitted radiance on the render's pixel grid, resampled bilinearly
+  // as the visible image is (a camera pixel integrates its footprint).
+  const cv::Mat& rays = geometry_.render_normalized();
+  const cv::Mat texture = SurfaceTexture(render_ids, render_depth_m, c.T_W_C);
+  const cv::Mat detail = Detail(render_ids, render_depth_m, rays, c.T_W_C);
+  cv::Mat L = geometry_.Linear(EmittedRadiance(render_ids, texture, detail));
+  cv::Mat transmission = ThroughOpticsAndFog(frame.depth_m, c, L);
+  // The dust label compares L with and without the grains where they fell
+  // (dust_touches_); the whole dust-free L only for the twin.
+  const bool dust_on = c.dust && c.dust->params().enabled;
+  cv::Mat L_clean;
+  if (dust_on) {
+    if (c.dust_free) L_clean = L.clone();
+    SplatThermalDust(frame.depth_m, c, transmission, L);
   }
+  Output(L, L_clean, dust_on, t_ns, frame);
+  last_ = frame;
+  return frame;
+}
+
+CameraFrame ThermalCamera::FrozenFrame(std::int64_t t_ns) const {
+  CameraFrame frozen = last_;
+  frozen.image.t_ns = t_ns;
+  frozen.image.frozen = true;
+  if (!frozen.dust_free.data.empty()) {
+    frozen.dust_free.t_ns = t_ns;
+    frozen.dust_free.frozen = true;
+  }
+  return frozen;
+}
+
+void ThermalCamera::StepDrift(std::int64_t t_ns) {
   if (drift_reset_pending_) {
     drift_offset_ = 0.0;
     drift_gradient_.setZero();
@@ -175,7 +202,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   }
   // Drift: a random walk of offset and shading since the last frame.
   const double step = last_t_ns_ >= 0 && t_ns > last_t_ns_
-                          ? p.drift_counts_per_rt_s * std::sqrt(ToSeconds(t_ns - last_t_ns_))
+                          ? params_.drift_counts_per_rt_s * std::sqrt(ToSeconds(t_ns - last_t_ns_))
                           : 0.0;
   if (step > 0.0) {
     std::normal_distribution<double> normal(0.0, step);
@@ -183,23 +210,16 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
     drift_gradient_ += Eigen::Vector2d(normal(rng_), normal(rng_));
   }
   last_t_ns_ = t_ns;
+}
 
-  CameraFrame frame;
-  frame.depth_m = geometry_.Nearest(render_depth_m);
-  const int W = frame.depth_m.cols, H = frame.depth_m.rows;
-  frame.dust_label = cv::Mat::zeros(H, W, CV_8U);
-  // The emitted radiance on the render's pixel grid, resampled bilinearly
-  // as the visible image is (a camera pixel integrates its footprint).
-  const cv::Mat& ids = render_ids;
-  const cv::Mat& depth = render_depth_m;
-  const cv::Mat& rays = geometry_.render_normalized();
-  const int RW = ids.cols, RH = ids.rows;
-
+cv::Mat ThermalCamera::SurfaceTexture(const cv::Mat& ids, const cv::Mat& depth, const Eigen::Isometry3d& T_W_C) {
   // Temperature texture on a coarse grid of world points, band-limited to
   // what the grid can carry: octaves whose lattice is finer than four grid
   // steps on the surface fade out (as Detail does per pixel), or bilinear
   // upsampling from the camera-fixed grid would alias them into a pattern
   // that moves with the camera.
+  const cv::Mat& rays = geometry_.render_normalized();
+  const int RW = ids.cols, RH = ids.rows;
   constexpr int kStep = 4;
   const int gw = RW / kStep + 2, gh = RH / kStep + 2;
   cv::Mat grid_ids(gh, gw, CV_32S), grid_W(gh, gw, CV_64FC3);
@@ -208,7 +228,7 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
       const int u = std::min(gx * kStep, RW - 1), v = std::min(gy * kStep, RH - 1);
       grid_ids.at<int>(gy, gx) = ids.at<int>(v, u);
       const cv::Vec2f x_n = rays.at<cv::Vec2f>(v, u);
-      const Eigen::Vector3d q = c.T_W_C * (depth.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0));
+      const Eigen::Vector3d q = T_W_C * (depth.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0));
       grid_W.at<cv::Vec3d>(gy, gx) = {q.x(), q.y(), q.z()};
     }
   cv::Mat coarse(gh, gw, CV_32F);
@@ -225,21 +245,20 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
           texture_(Eigen::Vector3d(q[0], q[1], q[2]) / scale, std::clamp(octaves, 0.0, double(kTextureOctaves)), &cache) /
           0.3);
     }
-  const cv::Mat texture = UpsampleGrid(coarse, kStep, ids.size());
-  const cv::Mat detail = Detail(ids, depth, rays, c.T_W_C);
+  return UpsampleGrid(coarse, kStep, ids.size());
+}
 
-  // Radiance per pixel.
-  const double L_bg = BandRadiance(p.background_temperature_c);
-  const double L_air = BandRadiance(air_temperature_c_);
+cv::Mat ThermalCamera::EmittedRadiance(const cv::Mat& ids, const cv::Mat& texture, const cv::Mat& detail) const {
+  const double L_bg = BandRadiance(params_.background_temperature_c);
   const std::vector<double>& radiance_table = RadianceTable();
   const int n_materials = static_cast<int>(geom_materials_.size());
-  cv::Mat L_render(RH, RW, CV_32F);
-  for (int v = 0; v < RH; ++v) {
+  cv::Mat L_render(ids.rows, ids.cols, CV_32F);
+  for (int v = 0; v < ids.rows; ++v) {
     const int* id_row = ids.ptr<int>(v);
     const float* tex_row = texture.ptr<float>(v);
     const float* detail_row = detail.empty() ? nullptr : detail.ptr<float>(v);
     float* out = L_render.ptr<float>(v);
-    for (int u = 0; u < RW; ++u) {
+    for (int u = 0; u < ids.cols; ++u) {
       const int id = id_row[u];
       if (id < 0 || id >= n_materials) {
         out[u] = static_cast<float>(L_bg);
@@ -251,35 +270,42 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
       out[u] = static_cast<float>(m.emissivity * InterpolateRadiance(radiance_table, T) + (1.0 - m.emissivity) * L_bg);
     }
   }
-  cv::Mat L = geometry_.Linear(L_render);
+  return L_render;
+}
+
+cv::Mat ThermalCamera::ThroughOpticsAndFog(const cv::Mat& depth_m, const ImagingConditions& c, cv::Mat& L) {
+  const ThermalCameraParams& p = params_;
   if (p.optics_blur_sigma_px > 0.0)
     cv::GaussianBlur(L, L, cv::Size(0, 0), p.optics_blur_sigma_px, p.optics_blur_sigma_px, cv::BORDER_REPLICATE);
-  if (p.time_constant_s > 0.0) L = bolometer_.Respond(L, OpticalFlow(frame.depth_m, p.intrinsics, c.twist), c.t_s);
+  if (p.time_constant_s > 0.0) L = bolometer_.Respond(L, OpticalFlow(depth_m, p.intrinsics, c.twist), c.t_s);
   cv::Mat transmission;
   if (c.fog && c.fog->params().enabled && c.fog->params().lwir_ratio > 0.0) {
     const double beta = c.fog->params().beta_visible_1_m() * c.fog->params().lwir_ratio;
-    const cv::Mat length = FogOpticalLength(*c.fog, geometry_, c.T_W_C, frame.depth_m, c.t_s);
+    const cv::Mat length = FogOpticalLength(*c.fog, geometry_, c.T_W_C, depth_m, c.t_s);
     cv::exp(length * -beta, transmission);
-    L = L.mul(transmission) + (1.0 - transmission) * L_air;
+    L = L.mul(transmission) + (1.0 - transmission) * BandRadiance(air_temperature_c_);
   }
-  // The dust label compares L with and without the grains where they fell
-  // (dust_touches_); the whole dust-free L only for the twin.
-  const bool dust_on = c.dust && c.dust->params().enabled;
-  cv::Mat L_clean;
-  if (dust_on) {
-    if (c.dust_free) L_clean = L.clone();
-    dust_touches_.Reset(static_cast<int>(L.total()));
-    const float contrast = static_cast<float>(c.dust->params().thermal_contrast);
-    SplatDust(c.dust->particles(), c.dust->params().particle_radius_m, geometry_, c.T_W_C, frame.depth_m,
-              transmission.empty() ? nullptr : &transmission,
-              /*lens=*/nullptr,  // nearly transparent in the LWIR: its blur disc would not show
-              [&](const Eigen::Vector3d&, int, int) {
-                // At air temperature, and nearly transparent in the LWIR.
-                return std::pair<double, double>(L_air, contrast);
-              },
-              &L, &dust_touches_);
-  }
+  return transmission;
+}
 
+void ThermalCamera::SplatThermalDust(const cv::Mat& depth_m, const ImagingConditions& c, const cv::Mat& transmission,
+                                     cv::Mat& L) {
+  dust_touches_.Reset(static_cast<int>(L.total()));
+  const double L_air = BandRadiance(air_temperature_c_);
+  const float contrast = static_cast<float>(c.dust->params().thermal_contrast);
+  SplatDust(c.dust->particles(), c.dust->params().particle_radius_m, geometry_, c.T_W_C, depth_m,
+            transmission.empty() ? nullptr : &transmission,
+            /*lens=*/nullptr,  // nearly transparent in the LWIR: its blur disc would not show
+            [&](const Eigen::Vector3d&, int, int) {
+              // At air temperature, and nearly transparent in the LWIR.
+              return std::pair<double, double>(L_air, contrast);
+            },
+            &L, &dust_touches_);
+}
+
+void ThermalCamera::Output(const cv::Mat& L, const cv::Mat& L_clean, bool dust_on, std::int64_t t_ns,
+                           CameraFrame& frame) {
+  const int W = frame.depth_m.cols, H = frame.depth_m.rows;
   Image& img = frame.image;
   img.t_ns = t_ns;
   img.camera = CameraId::kThermal;
@@ -290,23 +316,20 @@ CameraFrame ThermalCamera::Form(const cv::Mat& render_ids, const cv::Mat& render
   img.data.resize(static_cast<std::size_t>(W) * H * 2);
   const NoiseTable::Stream noise = noise_.StartFrame();
   Expose(L, noise, reinterpret_cast<std::uint16_t*>(img.data.data()));
-  if (c.dust_free && !L_clean.empty()) {
+  if (!L_clean.empty()) {
     frame.dust_free = img;
     Expose(L_clean, noise, reinterpret_cast<std::uint16_t*>(frame.dust_free.data.data()));
   }
+  if (!dust_on) return;
   // Dust pixels: where the dust moves the counts by more than 5 σ of the
   // temporal noise (Rose's criterion for seeing a spot).  Only pixels a
   // grain covered can qualify.
-  if (dust_on) {
-    const float a = CountsLine().first;
-    const float threshold = 5.0f * static_cast<float>(p.netd_K * p.counts_per_K);
-    const float* dusty = L.ptr<float>();
-    unsigned char* label = frame.dust_label.ptr<unsigned char>();
-    for (const DustTouches::Pixel& px : dust_touches_.pixels())
-      if (std::abs(dusty[px.index] - px.clean) * a > threshold) label[px.index] = 255;
-  }
-  last_ = frame;
-  return frame;
+  const float a = CountsLine().first;
+  const float threshold = 5.0f * static_cast<float>(params_.netd_K * params_.counts_per_K);
+  const float* dusty = L.ptr<float>();
+  unsigned char* label = frame.dust_label.ptr<unsigned char>();
+  for (const DustTouches::Pixel& px : dust_touches_.pixels())
+    if (std::abs(dusty[px.index] - px.clean) * a > threshold) label[px.index] = 255;
 }
 
 std::pair<float, float> ThermalCamera::CountsLine() const {

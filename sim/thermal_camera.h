@@ -62,6 +62,26 @@ class ThermalCamera {
   bool Frozen(std::int64_t t_ns) const { return InFfc(t_ns) && !last_.image.data.empty(); }
 
  private:
+  // Form's stages, in order.
+  /// The last frame again, stamped t_ns (an FFC freezes the output).
+  CameraFrame FrozenFrame(std::int64_t t_ns) const;
+  /// The drift's random walk of offset and shading up to t_ns.
+  void StepDrift(std::int64_t t_ns);
+  /// n_t of the formula above on the render's pixels: value noise at a
+  /// coarse grid of world points, band-limited to the grid, upsampled.
+  cv::Mat SurfaceTexture(const cv::Mat& ids, const cv::Mat& depth_m, const Eigen::Isometry3d& T_W_C);
+  /// L = ε·L(T) + (1 − ε)·L_bg per render pixel, T with texture and detail.
+  cv::Mat EmittedRadiance(const cv::Mat& ids, const cv::Mat& texture, const cv::Mat& detail) const;
+  /// The optics' blur, the bolometer's lag and the fog on L (camera
+  /// pixels); the fog's transmission (empty without fog).
+  cv::Mat ThroughOpticsAndFog(const cv::Mat& depth_m, const ImagingConditions& c, cv::Mat& L);
+  /// The dust grains at air temperature into L, the pixels they touch into
+  /// dust_touches_.
+  void SplatThermalDust(const cv::Mat& depth_m, const ImagingConditions& c, const cv::Mat& transmission, cv::Mat& L);
+  /// L (and the dust-free L_clean, if not empty) as 14-bit counts into
+  /// `frame`, and the dust label.
+  void Output(const cv::Mat& L, const cv::Mat& L_clean, bool dust_on, std::int64_t t_ns, CameraFrame& frame);
+
   double Counts(double radiance) const;
   /// (a, b): counts = a·L + b, the linear response at the reference
   /// temperature, before the fixed-pattern noise, the drift and the noise.
