@@ -181,44 +181,13 @@ double ReprojectionRms(const Target& target, const RigProblem& problem) {
   return Rms(Residuals(target, problem), std::vector<bool>(problem.observations.size(), true));
 }
 
-RigSolution SolveRig(const Target& target, const RigProblem& problem_in, const SolveParams& params) {
-  if (problem_in.cameras.empty() || problem_in.T_C0_C.size() != problem_in.cameras.size() ||
-      !problem_in.T_C0_C[0].isApprox(Eigen::Isometry3d::Identity()))
-    throw std::logic_error("SolveRig: one T_C0_C per camera, the first the identity");
-  RigProblem p = problem_in;
-  const std::size_t n = p.observations.size();
+namespace {
 
-  // First solve on everything, then again without the outliers it shows.
-  std::vector<bool> use(n, true);
-  int iterations = 0;
-  {
-    Blocks b(p);
-    ceres::Problem problem;
-    iterations += static_cast<int>(Solve(target, p, use, b, params, problem).iterations.size());
-    b.WriteTo(p);
-  }
-  std::vector<Eigen::Vector2d> r = Residuals(target, p);
-  const double first_rms = Rms(r, use);
-  for (std::size_t i = 0; i < n; ++i) use[i] = r[i].norm() <= params.outlier_factor * first_rms;
-
-  Blocks b(p);
-  ceres::Problem problem;
-  const ceres::Solver::Summary summary = Solve(target, p, use, b, params, problem);
-  iterations += static_cast<int>(summary.iterations.size());
-  b.WriteTo(p);
-
-  RigSolution s;
-  s.cameras = p.cameras;
-  s.T_C0_C = p.T_C0_C;
-  s.T_C0_T = p.T_C0_T;
-  s.residual_px = Residuals(target, p);
-  s.inlier = use;
-  s.rms_px = Rms(s.residual_px, use);
-  s.iterations = iterations;
-  s.converged = summary.termination_type == ceres::CONVERGENCE;
-
-  // Covariance of the cameras' blocks and the extrinsics.  Camera 0's
-  // extrinsic is no block of the problem (the identity).
+// The solution's 1σ: the covariance of the cameras' blocks and of the
+// extrinsics (camera 0's is no block of the problem: the identity), scaled
+// by the residual variance s² = Σ|r|²/(2·corners − parameters).
+void AddUncertainty(const RigProblem& p, const std::vector<bool>& use, Blocks& b, ceres::Problem& problem,
+                    RigSolution& s) {
   const std::size_t cameras = p.cameras.size();
   std::size_t used = 0;
   for (bool u : use) used += u ? 1 : 0;
@@ -227,7 +196,7 @@ RigSolution SolveRig(const Target& target, const RigProblem& problem_in, const S
   if (!(dof > 0)) throw ConfigError("too few corners: " + std::to_string(used) + " for " +
                                     std::to_string(static_cast<int>(parameters)) + " parameters");
   double sum = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < use.size(); ++i)
     if (use[i]) sum += s.residual_px[i].squaredNorm();
   const double s2 = sum / dof;
 
@@ -273,6 +242,47 @@ RigSolution SolveRig(const Target& target, const RigProblem& problem_in, const S
     }
     s.covariance_T_C0_C.push_back(E);
   }
+}
+
+}  // namespace
+
+RigSolution SolveRig(const Target& target, const RigProblem& problem_in, const SolveParams& params) {
+  if (problem_in.cameras.empty() || problem_in.T_C0_C.size() != problem_in.cameras.size() ||
+      !problem_in.T_C0_C[0].isApprox(Eigen::Isometry3d::Identity()))
+    throw std::logic_error("SolveRig: one T_C0_C per camera, the first the identity");
+  RigProblem p = problem_in;
+  const std::size_t n = p.observations.size();
+
+  // First solve on everything, then again without the outliers it shows.
+  std::vector<bool> use(n, true);
+  int iterations = 0;
+  {
+    Blocks b(p);
+    ceres::Problem problem;
+    iterations += static_cast<int>(Solve(target, p, use, b, params, problem).iterations.size());
+    b.WriteTo(p);
+  }
+  std::vector<Eigen::Vector2d> r = Residuals(target, p);
+  const double first_rms = Rms(r, use);
+  for (std::size_t i = 0; i < n; ++i) use[i] = r[i].norm() <= params.outlier_factor * first_rms;
+
+  Blocks b(p);
+  ceres::Problem problem;
+  const ceres::Solver::Summary summary = Solve(target, p, use, b, params, problem);
+  iterations += static_cast<int>(summary.iterations.size());
+  b.WriteTo(p);
+
+  RigSolution s;
+  s.cameras = p.cameras;
+  s.T_C0_C = p.T_C0_C;
+  s.T_C0_T = p.T_C0_T;
+  s.residual_px = Residuals(target, p);
+  s.inlier = use;
+  s.rms_px = Rms(s.residual_px, use);
+  s.iterations = iterations;
+  s.converged = summary.termination_type == ceres::CONVERGENCE;
+
+  AddUncertainty(p, use, b, problem, s);
   return s;
 }
 

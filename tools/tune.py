@@ -204,33 +204,40 @@ def take_lock(out):
     return path
 
 
-def optimise(study, optuna, engine, space, seeds, metric, agg, n_trials, base_run, out):
-    """Asks, flies and tells until the study holds n_trials finished trials."""
-    from optuna.trial import TrialState
-    finished = lambda: len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED,
-                                                                      TrialState.FAIL)))
-    def begin(trial):
-        """A trial's setting and its folder. Parameters the trial already holds keep their values, so a
-        trial interrupted before all were suggested gets the rest now, not the scenario's defaults."""
-        params = suggest(trial, space)
-        folder = setting_dir(out, params)
-        os.makedirs(folder, exist_ok=True)
-        engines.write_atomically(os.path.join(folder, "setting.yaml"),
-                                 overlay_text(params, ["trial %d of %s" % (trial.number, out)]))
-        return ActiveTrial(trial, params, folder)
+def begin_trial(trial, space, out):
+    """A trial's setting and its folder. Parameters the trial already holds keep their values, so a
+    trial interrupted before all were suggested gets the rest now, not the scenario's defaults."""
+    params = suggest(trial, space)
+    folder = setting_dir(out, params)
+    os.makedirs(folder, exist_ok=True)
+    engines.write_atomically(os.path.join(folder, "setting.yaml"),
+                             overlay_text(params, ["trial %d of %s" % (trial.number, out)]))
+    return ActiveTrial(trial, params, folder)
 
-    # An interrupted study's running trials go on (their finished flights are
-    # reused); the flights the kill stopped leave nothing, even if a trial is
-    # pruned before it flies them again.
+
+def resume(study, optuna, space, seeds, out, begin):
+    """An interrupted study's running trials, begun again (their finished flights are reused); the
+    flights the kill stopped leave nothing, even if a trial is pruned before it flies them again.
+    So does a flight of a trial that had already ended: pruned on its first seed while the next was
+    in the air, the kill stopped that one."""
+    from optuna.trial import TrialState
     active = [begin(optuna.trial.Trial(study, ft._trial_id))
               for ft in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))]
-    # So does a flight of a trial that had already ended: pruned on its first
-    # seed while the next was in the air, the kill stopped that one.
     ended = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
     folders = {at.folder for at in active} | {setting_dir(out, t.params) for t in ended if len(t.params) == len(space)}
     for folder in folders:
         for seed in seeds:
             engines.remove_stale_partials(os.path.join(folder, "seed-%d" % seed))
+    return active
+
+
+def optimise(study, optuna, engine, space, seeds, metric, agg, n_trials, base_run, out):
+    """Asks, flies and tells until the study holds n_trials finished trials."""
+    from optuna.trial import TrialState
+    finished = lambda: len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED,
+                                                                      TrialState.FAIL)))
+    begin = lambda trial: begin_trial(trial, space, out)
+    active = resume(study, optuna, space, seeds, out, begin)
     progress = engines.Progress("tune", n_trials, finished(), unit="trials")
     inflight = {}  # run folder → ActiveTrial
 

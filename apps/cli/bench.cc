@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -115,16 +116,94 @@ int BenchPhysics(const std::string& scenario_file, const std::string& json_file)
   return Finish(reporter.figures, json_file);
 }
 
-int BenchRender(const std::string& scenario_file, const std::string& json_file, int threads) {
-  const Scenario scenario = LoadScenario(scenario_file, {kOnGroundTruth});
-  if (!scenario.params.HasCameras())
-    throw ConfigError(scenario_file + ": sensors.rig: the scenario has no cameras to benchmark");
-  // One loop flown to 3 s (dust lifted, exposure settled) for the per-frame
-  // figures, and a renderer of the bench's own for the bare renders.
-  FlightLoop loop(scenario, threads);
-  while (loop.time_ns() < ToNanoseconds(3.0) && !loop.done()) loop.Step();
-  sim::CameraSystem& cams = *loop.cameras();
-  auto bare_view = [&](const sim::CameraGeometry& g, const CameraMount& mount) {
+namespace {
+
+void PerFrame(benchmark::State& state, const char* name, const std::function<void()>& fn) {
+  for (auto _ : state) fn();
+  MsPerIteration(state, name);
+}
+
+// murk bench render's pieces: a loop flown to 3 s (dust lifted, exposure
+// settled) for the per-frame figures, and a renderer of the bench's own for
+// the bare renders and the stages alone.
+class RenderBench {
+ public:
+  RenderBench(const Scenario& scenario, int threads)
+      : scenario_(scenario),
+        loop_(scenario, threads),
+        rig_(scenario.rig()),
+        bare_(loop_.world().model(), std::max(rig_.visible.intrinsics.width, rig_.thermal.intrinsics.width),
+              std::max(rig_.visible.intrinsics.height, rig_.thermal.intrinsics.height), scenario.params.render.shadows) {
+    while (loop_.time_ns() < ToNanoseconds(3.0) && !loop_.done()) loop_.Step();
+    if (scenario.params.obscurants.fog.enabled)
+      fog_ = std::make_unique<sim::FogField>(scenario.params.obscurants.fog, 1);
+  }
+
+  /// Each camera's whole capture against a bare render of its view.
+  void RegisterRenders() {
+    sim::CameraSystem& cams = *loop_.cameras();
+    if (cams.visible_enabled()) {
+      benchmark::RegisterBenchmark("render/visible_full", [&](benchmark::State& st) {
+        PerFrame(st, "visible_ms", [&] { benchmark::DoNotOptimize(cams.CaptureVisible(loop_.world())); });
+      })->Unit(benchmark::kMillisecond)->UseRealTime();
+      benchmark::RegisterBenchmark("render/visible_bare", [&](benchmark::State& st) {
+        const sim::RenderView v = BareView(cams.visible()->geometry(), rig_.visible.mount);
+        PerFrame(st, "visible_bare_ms", [&] { bare_.RenderColor(model(), data(), v, &a_, &b_); });
+      })->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+    if (cams.thermal_enabled()) {
+      benchmark::RegisterBenchmark("render/thermal_full", [&](benchmark::State& st) {
+        PerFrame(st, "thermal_ms", [&] { benchmark::DoNotOptimize(cams.CaptureThermal(loop_.world())); });
+      })->Unit(benchmark::kMillisecond)->UseRealTime();
+      benchmark::RegisterBenchmark("render/thermal_bare", [&](benchmark::State& st) {
+        const sim::RenderView v = BareView(cams.thermal()->geometry(), rig_.thermal.mount);
+        PerFrame(st, "thermal_bare_ms", [&] { bare_.RenderColor(model(), data(), v, &a_, &b_); });
+      })->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+  }
+
+  /// Each stage alone, on a render of the same view: image formation per
+  /// camera (fog and dust as at 3 s) and one 20 ms step of the dust.
+  void RegisterStages() {
+    sim::CameraSystem& cams = *loop_.cameras();
+    if (cams.visible_enabled()) {
+      benchmark::RegisterBenchmark("stage/visible_formation", [&](benchmark::State& st) {
+        sim::VisibleCamera camera(rig_.visible, 1);
+        cv::Mat rgb, depth;
+        bare_.RenderColor(model(), data(), RenderViewOf(camera.geometry(), rig_.visible.mount), &rgb, &depth);
+        const sim::ImagingConditions c = Conditions(rig_.visible.mount);
+        PerFrame(st, "visible_formation_ms", [&] { benchmark::DoNotOptimize(camera.Form(rgb, depth, c, loop_.time_ns())); });
+      })->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+    if (cams.thermal_enabled()) {
+      benchmark::RegisterBenchmark("stage/thermal_formation", [&](benchmark::State& st) {
+        std::vector<ThermalMaterial> per_geom;
+        for (int g = 0; g < loop_.world().geom_count(); ++g)
+          per_geom.push_back(scenario_.materials.Find(loop_.world().GeomMaterial(g)));
+        sim::ThermalCamera camera(rig_.thermal, scenario_.materials.air_temperature_c, std::move(per_geom), 1);
+        cv::Mat ids, depth;
+        bare_.RenderGeomIds(model(), data(), RenderViewOf(camera.geometry(), rig_.thermal.mount), &ids, &depth);
+        const sim::ImagingConditions c = Conditions(rig_.thermal.mount);
+        PerFrame(st, "thermal_formation_ms", [&] { benchmark::DoNotOptimize(camera.Form(ids, depth, c, loop_.time_ns())); });
+      })->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+    if (cams.dust()) {
+      benchmark::RegisterBenchmark("stage/dust_step_20ms", [&](benchmark::State& st) {
+        sim::DustCloud dust = *cams.dust();
+        const VehicleState s = loop_.world().State();
+        PerFrame(st, "dust_step_ms", [&] {
+          dust.Step(0.02, s.p_W_B, loop_.world().ThrustRatio(), loop_.world().ground_height_m());
+        });
+        st.counters["dust_particles"] = static_cast<double>(cams.dust()->particles().size());
+      })->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+  }
+
+ private:
+  const mjModel_* model() const { return loop_.world().model(); }
+  const mjData_* data() const { return loop_.world().data(); }
+  // The camera's view at its own resolution (no supersampling).
+  sim::RenderView BareView(const sim::CameraGeometry& g, const CameraMount& mount) {
     sim::RenderView v;
     const CameraIntrinsics& k = g.model().intrinsics();
     v.width = k.width;
@@ -132,84 +211,42 @@ int BenchRender(const std::string& scenario_file, const std::string& json_file, 
     v.f_px = k.fx;
     v.cx = k.cx;
     v.cy = k.cy;
-    v.T_W_C = cams.T_W_C(loop.world(), mount);
+    v.T_W_C = loop_.cameras()->T_W_C(loop_.world(), mount);
     return v;
-  };
-  auto per_frame = [](benchmark::State& state, const char* name, auto&& fn) {
-    for (auto _ : state) fn();
-    MsPerIteration(state, name);
-  };
-  const CameraRig rig = scenario.rig();
-  sim::Renderer bare(loop.world().model(), std::max(rig.visible.intrinsics.width, rig.thermal.intrinsics.width),
-                     std::max(rig.visible.intrinsics.height, rig.thermal.intrinsics.height), scenario.params.render.shadows);
-  cv::Mat a, b;
-  if (cams.visible_enabled()) {
-    benchmark::RegisterBenchmark("render/visible_full", [&](benchmark::State& st) {
-      per_frame(st, "visible_ms", [&] { benchmark::DoNotOptimize(cams.CaptureVisible(loop.world())); });
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("render/visible_bare", [&](benchmark::State& st) {
-      const sim::RenderView v = bare_view(cams.visible()->geometry(), rig.visible.mount);
-      per_frame(st, "visible_bare_ms", [&] { bare.RenderColor(loop.world().model(), loop.world().data(), v, &a, &b); });
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
   }
-  if (cams.thermal_enabled()) {
-    benchmark::RegisterBenchmark("render/thermal_full", [&](benchmark::State& st) {
-      per_frame(st, "thermal_ms", [&] { benchmark::DoNotOptimize(cams.CaptureThermal(loop.world())); });
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
-    benchmark::RegisterBenchmark("render/thermal_bare", [&](benchmark::State& st) {
-      const sim::RenderView v = bare_view(cams.thermal()->geometry(), rig.thermal.mount);
-      per_frame(st, "thermal_bare_ms", [&] { bare.RenderColor(loop.world().model(), loop.world().data(), v, &a, &b); });
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
-  }
-  // Each stage alone, on a render of the same view: image formation per
-  // camera (fog and dust as at 3 s) and one 20 ms step of the dust.
-  std::unique_ptr<sim::FogField> fog;
-  if (scenario.params.obscurants.fog.enabled) fog = std::make_unique<sim::FogField>(scenario.params.obscurants.fog, 1);
-  auto conditions = [&](const CameraMount& mount) {
-    sim::ImagingConditions c;
-    c.T_W_C = cams.T_W_C(loop.world(), mount);
-    c.t_s = ToSeconds(loop.time_ns());
-    c.fog = fog.get();
-    c.dust = cams.dust();
-    c.led = loop.world().Light(scenario.params.render.led_light);
-    return c;
-  };
-  auto render_view = [&](const sim::CameraGeometry& g, const CameraMount& mount) {
+  // The view the camera renders (its render resolution).
+  sim::RenderView RenderViewOf(const sim::CameraGeometry& g, const CameraMount& mount) {
     sim::RenderView v = g.render_view();
-    v.T_W_C = cams.T_W_C(loop.world(), mount);
+    v.T_W_C = loop_.cameras()->T_W_C(loop_.world(), mount);
     return v;
-  };
-  if (cams.visible_enabled()) {
-    benchmark::RegisterBenchmark("stage/visible_formation", [&](benchmark::State& st) {
-      sim::VisibleCamera camera(rig.visible, 1);
-      cv::Mat rgb, depth;
-      bare.RenderColor(loop.world().model(), loop.world().data(), render_view(camera.geometry(), rig.visible.mount), &rgb, &depth);
-      const sim::ImagingConditions c = conditions(rig.visible.mount);
-      per_frame(st, "visible_formation_ms", [&] { benchmark::DoNotOptimize(camera.Form(rgb, depth, c, loop.time_ns())); });
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
   }
-  if (cams.thermal_enabled()) {
-    benchmark::RegisterBenchmark("stage/thermal_formation", [&](benchmark::State& st) {
-      std::vector<ThermalMaterial> per_geom;
-      for (int g = 0; g < loop.world().geom_count(); ++g)
-        per_geom.push_back(scenario.materials.Find(loop.world().GeomMaterial(g)));
-      sim::ThermalCamera camera(rig.thermal, scenario.materials.air_temperature_c, std::move(per_geom), 1);
-      cv::Mat ids, depth;
-      bare.RenderGeomIds(loop.world().model(), loop.world().data(), render_view(camera.geometry(), rig.thermal.mount), &ids, &depth);
-      const sim::ImagingConditions c = conditions(rig.thermal.mount);
-      per_frame(st, "thermal_formation_ms", [&] { benchmark::DoNotOptimize(camera.Form(ids, depth, c, loop.time_ns())); });
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
+  sim::ImagingConditions Conditions(const CameraMount& mount) {
+    sim::ImagingConditions c;
+    c.T_W_C = loop_.cameras()->T_W_C(loop_.world(), mount);
+    c.t_s = ToSeconds(loop_.time_ns());
+    c.fog = fog_.get();
+    c.dust = loop_.cameras()->dust();
+    c.led = loop_.world().Light(scenario_.params.render.led_light);
+    return c;
   }
-  if (cams.dust()) {
-    benchmark::RegisterBenchmark("stage/dust_step_20ms", [&](benchmark::State& st) {
-      sim::DustCloud dust = *cams.dust();
-      const VehicleState s = loop.world().State();
-      per_frame(st, "dust_step_ms", [&] {
-        dust.Step(0.02, s.p_W_B, loop.world().ThrustRatio(), loop.world().ground_height_m());
-      });
-      st.counters["dust_particles"] = static_cast<double>(cams.dust()->particles().size());
-    })->Unit(benchmark::kMillisecond)->UseRealTime();
-  }
+
+  const Scenario& scenario_;
+  FlightLoop loop_;
+  const CameraRig rig_;
+  sim::Renderer bare_;
+  std::unique_ptr<sim::FogField> fog_;
+  cv::Mat a_, b_;
+};
+
+}  // namespace
+
+int BenchRender(const std::string& scenario_file, const std::string& json_file, int threads) {
+  const Scenario scenario = LoadScenario(scenario_file, {kOnGroundTruth});
+  if (!scenario.params.HasCameras())
+    throw ConfigError(scenario_file + ": sensors.rig: the scenario has no cameras to benchmark");
+  RenderBench bench(scenario, threads);
+  bench.RegisterRenders();
+  bench.RegisterStages();
   benchmark::RegisterBenchmark("sim/cameras_at_full_rate", [&](benchmark::State& st) {
     FlySimulatedSeconds(scenario, st, threads);
   })->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(5.0);

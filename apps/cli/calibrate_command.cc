@@ -476,135 +476,184 @@ int CalibrateIntrinsics(const CalibrateOptions& o) {
   return 0;
 }
 
-int CalibrateStereo(const CalibrateOptions& o) {
-  Prepared prep = Prepare(o);
-  const CameraViews &v0 = prep.cams[0], &v1 = prep.cams[1];
+namespace {
 
-  // The frames: every image key in which either camera sees the target; the
-  // synchronised ones (both) give the first guess of T_C0_C1, the chordal
-  // mean of T_C0_T·T_C1_T⁻¹ over them.
+// The frames of a stereo calibration: every image key in which either
+// camera sees the target, with each camera's OpenCV view (−1: none); the
+// synchronised ones (both) give the first guess of T_C0_C1, the chordal
+// mean of T_C0_T·T_C1_T⁻¹ over them.
+struct StereoFrames {
+  std::map<std::string, std::array<int, 2>> view_of_key;
+  int pairs{0};
+  Eigen::Isometry3d T_C0_C1{Eigen::Isometry3d::Identity()};
+};
+
+StereoFrames PairStereoViews(const Prepared& prep, const CalibrateOptions& o) {
+  StereoFrames f;
   const std::array<std::vector<std::string>, 2> pair_keys = PairKeys(prep.cams, 1'000'000);
-  std::map<std::string, std::array<int, 2>> view_of_key;  // key → OpenCV view index per camera (−1: none)
   for (int c = 0; c < 2; ++c)
     for (std::size_t i = 0; i < prep.image_of_view[static_cast<std::size_t>(c)].size(); ++i) {
       const std::size_t image = prep.image_of_view[static_cast<std::size_t>(c)][i];
-      auto it = view_of_key.emplace(pair_keys[static_cast<std::size_t>(c)][image], std::array<int, 2>{-1, -1}).first;
+      auto it = f.view_of_key.emplace(pair_keys[static_cast<std::size_t>(c)][image], std::array<int, 2>{-1, -1}).first;
       it->second[static_cast<std::size_t>(c)] = static_cast<int>(i);
     }
   Eigen::Matrix3d R_sum = Eigen::Matrix3d::Zero();
   Eigen::Vector3d p_sum = Eigen::Vector3d::Zero();
-  int pairs = 0;
-  for (const auto& [key, views] : view_of_key) {
+  for (const auto& [key, views] : f.view_of_key) {
     if (views[0] < 0 || views[1] < 0) continue;
     const Eigen::Isometry3d T_C0_C1 = prep.ocv[0].T_C_T[static_cast<std::size_t>(views[0])] *
                                       prep.ocv[1].T_C_T[static_cast<std::size_t>(views[1])].inverse();
     R_sum += T_C0_C1.linear();
     p_sum += T_C0_C1.translation();
-    ++pairs;
+    ++f.pairs;
   }
-  if (pairs < 3)
-    throw ConfigError(o.dataset + ": " + v0.camera + " and " + v1.camera + " see the target together in " +
-                      std::to_string(pairs) + " frames (same file name, or exposures within 1 ms), at least 3 needed");
+  if (f.pairs < 3)
+    throw ConfigError(o.dataset + ": " + prep.cams[0].camera + " and " + prep.cams[1].camera +
+                      " see the target together in " + std::to_string(f.pairs) +
+                      " frames (same file name, or exposures within 1 ms), at least 3 needed");
   const Eigen::JacobiSVD<Eigen::Matrix3d> svd(R_sum, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Isometry3d T_C0_C1 = Eigen::Isometry3d::Identity();
-  T_C0_C1.linear() = svd.matrixU() * svd.matrixV().transpose();
-  if (T_C0_C1.linear().determinant() < 0) throw ConfigError(o.dataset + ": the stereo views disagree on the rotation");
-  T_C0_C1.translation() = p_sum / pairs;
+  f.T_C0_C1.linear() = svd.matrixU() * svd.matrixV().transpose();
+  if (f.T_C0_C1.linear().determinant() < 0) throw ConfigError(o.dataset + ": the stereo views disagree on the rotation");
+  f.T_C0_C1.translation() = p_sum / f.pairs;
+  return f;
+}
 
+// The rig problem of the two cameras over those frames; image_of_frame
+// gets each camera's image per frame.
+RigProblem StereoProblem(const Prepared& prep, const StereoFrames& f, DistortionModel model,
+                         std::vector<std::vector<std::size_t>>& image_of_frame) {
   RigProblem p;
-  p.cameras = {InitialCamera(prep.ocv[0], o.model), InitialCamera(prep.ocv[1], o.model)};
-  p.T_C0_C = {Eigen::Isometry3d::Identity(), T_C0_C1};
-  std::vector<std::vector<int>> frame_of_image = {std::vector<int>(v0.images.size(), -1),
-                                                  std::vector<int>(v1.images.size(), -1)};
-  std::vector<std::vector<std::size_t>> image_of_frame(2);
-  for (const auto& [key, views] : view_of_key) {
-    const int f = static_cast<int>(p.T_C0_T.size());
+  p.cameras = {InitialCamera(prep.ocv[0], model), InitialCamera(prep.ocv[1], model)};
+  p.T_C0_C = {Eigen::Isometry3d::Identity(), f.T_C0_C1};
+  std::vector<std::vector<int>> frame_of_image = {std::vector<int>(prep.cams[0].images.size(), -1),
+                                                  std::vector<int>(prep.cams[1].images.size(), -1)};
+  image_of_frame.assign(2, {});
+  for (const auto& [key, views] : f.view_of_key) {
+    const int frame = static_cast<int>(p.T_C0_T.size());
     p.T_C0_T.push_back(views[0] >= 0 ? prep.ocv[0].T_C_T[static_cast<std::size_t>(views[0])]
-                                     : T_C0_C1 * prep.ocv[1].T_C_T[static_cast<std::size_t>(views[1])]);
+                                     : f.T_C0_C1 * prep.ocv[1].T_C_T[static_cast<std::size_t>(views[1])]);
     for (std::size_t c = 0; c < 2; ++c) {
       const std::size_t image = views[c] >= 0 ? prep.image_of_view[c][static_cast<std::size_t>(views[c])] : 0;
-      if (views[c] >= 0) frame_of_image[c][image] = f;
+      if (views[c] >= 0) frame_of_image[c][image] = frame;
       image_of_frame[c].push_back(image);  // (unused where the camera does not see the target)
     }
   }
-  AddObservations(v0, 0, frame_of_image[0], p);
-  AddObservations(v1, 1, frame_of_image[1], p);
+  AddObservations(prep.cams[0], 0, frame_of_image[0], p);
+  AddObservations(prep.cams[1], 1, frame_of_image[1], p);
+  return p;
+}
+
+// T_C0_C1 of a solution and its 1σ: angle-axis [deg], translation and
+// baseline [m] (σ of |t| along t).
+struct StereoExtrinsics {
+  Eigen::Isometry3d T;
+  Eigen::Vector3d rotation_deg, rotation_sigma_deg, t, t_sigma;
+  double angle_deg, baseline, baseline_sigma;
+};
+
+StereoExtrinsics ExtrinsicsOf(const RigSolution& s) {
+  StereoExtrinsics x;
+  x.T = s.T_C0_C[1];
+  const Eigen::AngleAxisd aa(x.T.linear());
+  x.angle_deg = Degrees(aa.angle());
+  x.rotation_deg = Degrees(aa.angle()) * aa.axis();
+  const Eigen::Matrix<double, 6, 6>& E = s.covariance_T_C0_C[1];
+  x.rotation_sigma_deg = E.topLeftCorner<3, 3>().diagonal().cwiseSqrt() * Degrees(1.0);
+  x.t = x.T.translation();
+  x.t_sigma = E.bottomRightCorner<3, 3>().diagonal().cwiseSqrt();
+  x.baseline = x.t.norm();
+  x.baseline_sigma = std::sqrt((x.t / x.baseline).dot(E.bottomRightCorner<3, 3>() * (x.t / x.baseline)));
+  return x;
+}
+
+// calibration.json's stereo keys, and the reference's where both cameras
+// have one (T_ref gets the reference T_C0_C1).
+ordered_json StereoJson(const StereoExtrinsics& x, const CalibrateOptions& o, std::optional<Eigen::Isometry3d>* T_ref) {
+  ordered_json j;
+  ordered_json M = ordered_json::array();
+  for (int r = 0; r < 4; ++r) M.push_back({x.T.matrix()(r, 0), x.T.matrix()(r, 1), x.T.matrix()(r, 2), x.T.matrix()(r, 3)});
+  j["T_cam0_cam1"] = M;
+  j["rotation_deg"] = {x.rotation_deg.x(), x.rotation_deg.y(), x.rotation_deg.z()};
+  j["rotation_sigma_deg"] = {x.rotation_sigma_deg.x(), x.rotation_sigma_deg.y(), x.rotation_sigma_deg.z()};
+  j["rotation_angle_deg"] = x.angle_deg;
+  j["translation_m"] = {x.t.x(), x.t.y(), x.t.z()};
+  j["translation_sigma_m"] = {x.t_sigma.x(), x.t_sigma.y(), x.t_sigma.z()};
+  j["baseline_m"] = x.baseline;
+  j["baseline_sigma_m"] = x.baseline_sigma;
+  const std::optional<CameraCalibration> r0 = Reference(o, 0), r1 = Reference(o, 1);
+  if (r0 && r1) {
+    *T_ref = r0->mount.T_B_C().inverse() * r1->mount.T_B_C();
+    const Eigen::Isometry3d& R = **T_ref;
+    j["reference_baseline_m"] = R.translation().norm();
+    j["reference_translation_m"] = {R.translation().x(), R.translation().y(), R.translation().z()};
+    j["reference_rotation_error_deg"] = Degrees(Eigen::AngleAxisd(R.linear().transpose() * x.T.linear()).angle());
+  }
+  return j;
+}
+
+void PrintStereo(const Prepared& prep, const StereoExtrinsics& x, const std::optional<Eigen::Isometry3d>& T_ref,
+                 const RigProblem& p, const RigSolution& s, int pairs) {
+  std::printf("T_%s_%s: rotation [%.4f %.4f %.4f] deg (1 sigma %.4f %.4f %.4f), angle %.4f deg\n",
+              prep.cams[0].camera.c_str(), prep.cams[1].camera.c_str(), x.rotation_deg.x(), x.rotation_deg.y(),
+              x.rotation_deg.z(), x.rotation_sigma_deg.x(), x.rotation_sigma_deg.y(), x.rotation_sigma_deg.z(),
+              x.angle_deg);
+  std::printf("  translation [%.5f %.5f %.5f] m (1 sigma %.5f %.5f %.5f)\n", x.t.x(), x.t.y(), x.t.z(), x.t_sigma.x(),
+              x.t_sigma.y(), x.t_sigma.z());
+  std::printf("  baseline %.5f m +- %.5f", x.baseline, x.baseline_sigma);
+  if (T_ref) {
+    const Eigen::AngleAxisd d(T_ref->linear().transpose() * x.T.linear());
+    std::printf("   reference %.5f m (difference %+.2f mm, rotation %.3f deg)", T_ref->translation().norm(),
+                1000 * (x.baseline - T_ref->translation().norm()), Degrees(d.angle()));
+  }
+  std::printf("\n  %zu frames (%d synchronised), RMS %.4f px, %d iterations%s\n", p.T_C0_T.size(), pairs, s.rms_px,
+              s.iterations, s.converged ? "" : " (not converged)");
+  std::printf("%s/report.html\n", prep.out_dir.c_str());
+}
+
+}  // namespace
+
+int CalibrateStereo(const CalibrateOptions& o) {
+  Prepared prep = Prepare(o);
+  const StereoFrames frames = PairStereoViews(prep, o);
+  std::vector<std::vector<std::size_t>> image_of_frame;
+  const RigProblem p = StereoProblem(prep, frames, o.model, image_of_frame);
   const RigSolution s = SolveRig(prep.target, p, {});
   CheckDetermined(s, prep.cams, o);
-
-  // T_C0_C1 and its 1σ: angle-axis [deg], translation and baseline [m].
-  const Eigen::Isometry3d& T = s.T_C0_C[1];
-  const Eigen::AngleAxisd aa(T.linear());
-  const Eigen::Vector3d rotation_deg = Degrees(aa.angle()) * aa.axis();
-  const Eigen::Matrix<double, 6, 6>& E = s.covariance_T_C0_C[1];
-  const Eigen::Vector3d rotation_sigma_deg = E.topLeftCorner<3, 3>().diagonal().cwiseSqrt() * Degrees(1.0);
-  const Eigen::Vector3d t = T.translation(), t_sigma = E.bottomRightCorner<3, 3>().diagonal().cwiseSqrt();
-  const double baseline = t.norm();
-  const double baseline_sigma = std::sqrt((t / baseline).dot(E.bottomRightCorner<3, 3>() * (t / baseline)));
+  const StereoExtrinsics x = ExtrinsicsOf(s);
 
   StagedFolder out(prep.out_dir, "--out");
   std::string views_csv = ViewsCsvHeader(), residuals_csv = ResidualsCsvHeader();
   ordered_json cams = ordered_json::array();
-  for (int c = 0; c < 2; ++c) {
-    const auto cu = static_cast<std::size_t>(c);
-    cams.push_back(WriteCamera(out.dir(), prep.cams[cu], p, s, c, image_of_frame[cu], prep.ocv[cu], views_csv, residuals_csv));
-    const std::optional<CameraCalibration> ref = Reference(o, cu);
+  for (std::size_t c = 0; c < 2; ++c) {
+    const CameraViews& v = prep.cams[c];
+    cams.push_back(WriteCamera(out.dir(), v, p, s, static_cast<int>(c), image_of_frame[c], prep.ocv[c], views_csv,
+                               residuals_csv));
+    const std::optional<CameraCalibration> ref = Reference(o, c);
     if (ref) cams.back()["reference"] = ReferenceJson(*ref);
-    fs::create_directories(out.dir() / prep.cams[cu].camera);
-    drivers::WriteCameraSensorYaml((out.dir() / prep.cams[cu].camera / "sensor.yaml").string(),
-                                   SensorYaml(s.cameras[cu], s.T_C0_C[cu], RateOf(prep.cams[cu])),
-                                   prep.cams[cu].camera + ", murk calibrate stereo (" + NameOfValue(o.model) +
-                                       "); body frame = " + v0.camera + "'s");
+    fs::create_directories(out.dir() / v.camera);
+    drivers::WriteCameraSensorYaml((out.dir() / v.camera / "sensor.yaml").string(),
+                                   SensorYaml(s.cameras[c], s.T_C0_C[c], RateOf(v)),
+                                   v.camera + ", murk calibrate stereo (" + NameOfValue(o.model) + "); body frame = " +
+                                       prep.cams[0].camera + "'s");
   }
   ordered_json j = {{"cameras", cams},
                     {"target", prep.target.Describe()},
                     {"frames", p.T_C0_T.size()},
-                    {"synchronised_frames", pairs},
+                    {"synchronised_frames", frames.pairs},
                     {"rms_px", s.rms_px},
                     {"converged", s.converged}};
-  ordered_json M = ordered_json::array();
-  for (int r = 0; r < 4; ++r) M.push_back({T.matrix()(r, 0), T.matrix()(r, 1), T.matrix()(r, 2), T.matrix()(r, 3)});
-  j["T_cam0_cam1"] = M;
-  j["rotation_deg"] = {rotation_deg.x(), rotation_deg.y(), rotation_deg.z()};
-  j["rotation_sigma_deg"] = {rotation_sigma_deg.x(), rotation_sigma_deg.y(), rotation_sigma_deg.z()};
-  j["rotation_angle_deg"] = Degrees(aa.angle());
-  j["translation_m"] = {t.x(), t.y(), t.z()};
-  j["translation_sigma_m"] = {t_sigma.x(), t_sigma.y(), t_sigma.z()};
-  j["baseline_m"] = baseline;
-  j["baseline_sigma_m"] = baseline_sigma;
-  const std::optional<CameraCalibration> r0 = Reference(o, 0), r1 = Reference(o, 1);
   std::optional<Eigen::Isometry3d> T_ref;
-  if (r0 && r1) {
-    T_ref = r0->mount.T_B_C().inverse() * r1->mount.T_B_C();
-    j["reference_baseline_m"] = T_ref->translation().norm();
-    j["reference_translation_m"] = {T_ref->translation().x(), T_ref->translation().y(), T_ref->translation().z()};
-    j["reference_rotation_error_deg"] = Degrees(Eigen::AngleAxisd(T_ref->linear().transpose() * T.linear()).angle());
-  }
+  j.update(StereoJson(x, o, &T_ref));
   WriteText(out.dir() / "calibration.json", j.dump(2) + "\n");
   WriteText(out.dir() / "views.csv", views_csv);
   WriteText(out.dir() / "residuals.csv", residuals_csv);
   WriteReport(out.dir());
   out.Commit();
 
-  for (int c = 0; c < 2; ++c) {
-    const auto cu = static_cast<std::size_t>(c);
-    PrintCamera(prep.cams[cu], s.cameras[cu], s.sigma_camera[cu], cams[cu]["rms_px"].get<double>(), prep.ocv[cu],
-                Reference(o, cu));
-  }
-  std::printf("T_%s_%s: rotation [%.4f %.4f %.4f] deg (1 sigma %.4f %.4f %.4f), angle %.4f deg\n", v0.camera.c_str(),
-              v1.camera.c_str(), rotation_deg.x(), rotation_deg.y(), rotation_deg.z(), rotation_sigma_deg.x(),
-              rotation_sigma_deg.y(), rotation_sigma_deg.z(), Degrees(aa.angle()));
-  std::printf("  translation [%.5f %.5f %.5f] m (1 sigma %.5f %.5f %.5f)\n", t.x(), t.y(), t.z(), t_sigma.x(),
-              t_sigma.y(), t_sigma.z());
-  std::printf("  baseline %.5f m +- %.5f", baseline, baseline_sigma);
-  if (T_ref) {
-    const Eigen::AngleAxisd d(T_ref->linear().transpose() * T.linear());
-    std::printf("   reference %.5f m (difference %+.2f mm, rotation %.3f deg)", T_ref->translation().norm(),
-                1000 * (baseline - T_ref->translation().norm()), Degrees(d.angle()));
-  }
-  std::printf("\n  %zu frames (%d synchronised), RMS %.4f px, %d iterations%s\n", p.T_C0_T.size(), pairs, s.rms_px,
-              s.iterations, s.converged ? "" : " (not converged)");
-  std::printf("%s/report.html\n", prep.out_dir.c_str());
+  for (std::size_t c = 0; c < 2; ++c)
+    PrintCamera(prep.cams[c], s.cameras[c], s.sigma_camera[c], cams[c]["rms_px"].get<double>(), prep.ocv[c],
+                Reference(o, c));
+  PrintStereo(prep, x, T_ref, p, s, frames.pairs);
   return 0;
 }
 
@@ -639,48 +688,65 @@ CameraParams KnownCamera(const std::string& file) {
   return FromIntrinsics(drivers::ReadCameraSensorYaml(file).intrinsics);
 }
 
+// The angle between the calibrated R_B_C and the reference's [deg].
+double RotationErrorDeg(const ImuCalibration& c, const CameraCalibration& ref) {
+  return Degrees(Eigen::AngleAxisd(ref.mount.T_B_C().linear().transpose() * c.R_B_C).angle());
+}
+
 }  // namespace
+
+namespace {
 
 // calibrate imu takes a view's target pose when at least this many corners
 // are seen, and uses it when they fit it within this RMS.
 constexpr std::size_t kMinPoseCorners = 12;
 constexpr double kMaxPoseRmsPx = 2.0;
 
-int CalibrateImu(const CalibrateOptions& o) {
-  if (o.out_dir.empty()) throw std::logic_error("calibrate: no output folder");
-  const Target target = ReadTarget(o.target_file);
-  StagedFolder::RefuseExisting(o.out_dir, "--out");
-  const std::string camera = o.cameras.at(0);
-  const std::string folder = CameraFolder(o.dataset, camera);
-  const std::vector<ImuSample> imu = drivers::ReadEurocImu(o.dataset);
-  const std::string dataset_yaml = (fs::path(folder) / "sensor.yaml").string();
-  if (o.intrinsics_file.empty() && !fs::exists(dataset_yaml))
-    throw ConfigError(folder + ": no sensor.yaml: give the camera's intrinsics with --intrinsics FILE");
-  const std::string intrinsics_file = o.intrinsics_file.empty() ? dataset_yaml : o.intrinsics_file;
-  const CameraParams known = KnownCamera(intrinsics_file);
-  const std::optional<CameraCalibration> ref = Reference(o, 0);
-  const Eigen::Vector3d p_B_C = fs::exists(dataset_yaml) ? drivers::ReadCameraSensorYaml(dataset_yaml).mount.position_m
-                                                         : Eigen::Vector3d::Zero();
+// What calibrate imu reads before detecting: the target, the gyro, the
+// camera's known intrinsics and the translation (the dataset's sensor.yaml).
+struct ImuInputs {
+  Target target;
+  std::string camera, folder, dataset_yaml, intrinsics_file;
+  std::vector<ImuSample> imu;
+  CameraParams known;
+  std::optional<CameraCalibration> ref;
+  Eigen::Vector3d p_B_C{Eigen::Vector3d::Zero()};
+};
 
-  CameraViews v = DetectAll(o.dataset, camera, target);
-  if (v.width != known.width || v.height != known.height)
-    throw ConfigError(intrinsics_file + ": for " + std::to_string(known.width) + "x" + std::to_string(known.height) +
-                      " images, those of " + folder + " are " + std::to_string(v.width) + "x" +
-                      std::to_string(v.height));
-  CheckViews(v, o, target);
+ImuInputs ReadImuInputs(const CalibrateOptions& o) {
+  if (o.out_dir.empty()) throw std::logic_error("calibrate: no output folder");
+  ImuInputs in;
+  in.target = ReadTarget(o.target_file);
+  StagedFolder::RefuseExisting(o.out_dir, "--out");
+  in.camera = o.cameras.at(0);
+  in.folder = CameraFolder(o.dataset, in.camera);
+  in.imu = drivers::ReadEurocImu(o.dataset);
+  in.dataset_yaml = (fs::path(in.folder) / "sensor.yaml").string();
+  if (o.intrinsics_file.empty() && !fs::exists(in.dataset_yaml))
+    throw ConfigError(in.folder + ": no sensor.yaml: give the camera's intrinsics with --intrinsics FILE");
+  in.intrinsics_file = o.intrinsics_file.empty() ? in.dataset_yaml : o.intrinsics_file;
+  in.known = KnownCamera(in.intrinsics_file);
+  in.ref = Reference(o, 0);
+  if (fs::exists(in.dataset_yaml)) in.p_B_C = drivers::ReadCameraSensorYaml(in.dataset_yaml).mount.position_m;
+  return in;
+}
+
+// R_T_C of every stamped view with enough corners whose pose fits within
+// kMaxPoseRmsPx (the others counted in `poor`), and views.csv's rows.
+std::vector<CameraOrientation> TargetOrientations(const CameraViews& v, const ImuInputs& in, std::string& views_csv,
+                                                  int& poor) {
   std::vector<CameraOrientation> orientations;
-  int poor = 0;
-  std::string views_csv = "camera,view,image,corners,outliers,pose_rms_px,used\n";
+  views_csv = "camera,view,image,corners,outliers,pose_rms_px,used\n";
   for (std::size_t i = 0; i < v.images.size(); ++i) {
     if (v.detections[i].size() < kMinPoseCorners) continue;
     if (!v.images[i].stamp_ns)
-      throw ConfigError(folder + ": calibrate imu needs an EuRoC ASL dataset (time stamps in data.csv), image " +
+      throw ConfigError(in.folder + ": calibrate imu needs an EuRoC ASL dataset (time stamps in data.csv), image " +
                         v.images[i].path + " has none");
     double rms = 0.0;
     int outliers = 0;
-    const Eigen::Isometry3d T_C_T = SolveTargetPose(target, known, v.detections[i], &rms, &outliers);
+    const Eigen::Isometry3d T_C_T = SolveTargetPose(in.target, in.known, v.detections[i], &rms, &outliers);
     char line[400];
-    std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%d,%.4f,%d\n", camera.c_str(), v.images[i].key.c_str(),
+    std::snprintf(line, sizeof line, "%s,%s,%s,%zu,%d,%.4f,%d\n", in.camera.c_str(), v.images[i].key.c_str(),
                   v.images[i].path.c_str(), v.detections[i].size(), outliers, rms, rms <= kMaxPoseRmsPx ? 1 : 0);
     views_csv += line;
     if (rms > kMaxPoseRmsPx) {  // a wrong detection: its pose is not to be trusted
@@ -689,21 +755,18 @@ int CalibrateImu(const CalibrateOptions& o) {
     }
     orientations.push_back({*v.images[i].stamp_ns, Eigen::Quaterniond(T_C_T.linear().transpose())});
   }
-  const ImuCalibration c = CalibrateCameraImu(orientations, imu, folder);
+  return orientations;
+}
 
-  // Output.
-  Eigen::Isometry3d T_BS = Eigen::Isometry3d::Identity();
-  T_BS.linear() = c.R_B_C;
-  T_BS.translation() = p_B_C;
-  const CameraMount mount = drivers::MountFromTransform(T_BS);
-  const Eigen::Vector3d rpy_deg = mount.rotation_rpy_rad * Degrees(1.0);
+ordered_json ImuJson(const ImuCalibration& c, const ImuInputs& in, const CameraMount& mount, const CameraViews& v,
+                     std::size_t frames_used, int poor, const CalibrateOptions& o) {
   const Eigen::Vector3d sigma_deg = c.rotation_sigma_rad * Degrees(1.0);
   ordered_json R = ordered_json::array();
   for (int r = 0; r < 3; ++r) R.push_back({c.R_B_C(r, 0), c.R_B_C(r, 1), c.R_B_C(r, 2)});
-  ordered_json j = {{"camera", camera},
-                    {"target", target.Describe()},
-                    {"intrinsics_from", intrinsics_file},
-                    {"translation_from", fs::exists(dataset_yaml) ? dataset_yaml : "none (zero)"},
+  ordered_json j = {{"camera", in.camera},
+                    {"target", in.target.Describe()},
+                    {"intrinsics_from", in.intrinsics_file},
+                    {"translation_from", fs::exists(in.dataset_yaml) ? in.dataset_yaml : "none (zero)"},
                     {"R_B_C", R},
                     {"rotation_rpy_rad", {mount.rotation_rpy_rad.x(), mount.rotation_rpy_rad.y(), mount.rotation_rpy_rad.z()}},
                     {"rotation_sigma_deg", {sigma_deg.x(), sigma_deg.y(), sigma_deg.z()}},
@@ -715,23 +778,24 @@ int CalibrateImu(const CalibrateOptions& o) {
                     {"correlation_offset_s", c.correlation_offset_s},
                     {"correlation", c.correlation},
                     {"rms_rad", c.rms_rad},
-                    {"frames_used", orientations.size()},
+                    {"frames_used", frames_used},
                     {"frames_poor", poor},
                     {"images", v.images.size()},
-                    {"imu_samples", imu.size()},
+                    {"imu_samples", in.imu.size()},
                     {"pairs_used", c.pairs_used},
                     {"pairs_dropped", c.pairs_dropped},
                     {"converged", c.converged}};
-  std::optional<double> rotation_error_deg;
-  if (ref) {
-    rotation_error_deg = Degrees(Eigen::AngleAxisd(ref->mount.T_B_C().linear().transpose() * c.R_B_C).angle());
+  if (in.ref)
     j["reference"] = {{"file", o.references[0]},
-                      {"rotation_rpy_rad", {ref->mount.rotation_rpy_rad.x(), ref->mount.rotation_rpy_rad.y(),
-                                            ref->mount.rotation_rpy_rad.z()}},
-                      {"time_offset_s", ref->mount.time_offset_s},
-                      {"rotation_error_deg", *rotation_error_deg},
-                      {"time_offset_error_s", c.time_offset_s - ref->mount.time_offset_s}};
-  }
+                      {"rotation_rpy_rad", {in.ref->mount.rotation_rpy_rad.x(), in.ref->mount.rotation_rpy_rad.y(),
+                                            in.ref->mount.rotation_rpy_rad.z()}},
+                      {"time_offset_s", in.ref->mount.time_offset_s},
+                      {"rotation_error_deg", RotationErrorDeg(c, *in.ref)},
+                      {"time_offset_error_s", c.time_offset_s - in.ref->mount.time_offset_s}};
+  return j;
+}
+
+std::string RatesCsv(const ImuCalibration& c) {
   std::string rates = "stamp_ns,camera_x,camera_y,camera_z,gyro_x,gyro_y,gyro_z\n";
   for (const ImuCalibration::Rate& r : c.rates) {
     char line[240];
@@ -739,37 +803,65 @@ int CalibrateImu(const CalibrateOptions& o) {
                   r.camera_B.x(), r.camera_B.y(), r.camera_B.z(), r.gyro_B.x(), r.gyro_B.y(), r.gyro_B.z());
     rates += line;
   }
+  return rates;
+}
 
-  StagedFolder out(o.out_dir, "--out");
-  drivers::WriteCameraSensorYaml((out.dir() / "sensor.yaml").string(),
-                                 SensorYaml(known, T_BS, RateOf(v)),
-                                 camera + ", murk calibrate imu: T_BS rotation and timeshift_cam_imu calibrated, "
-                                          "its translation the dataset's",
-                                 "timeshift_cam_imu: " + FormatDouble(-c.time_offset_s) + "\n");
-  WriteText(out.dir() / "calibration.json", j.dump(2) + "\n");
-  WriteText(out.dir() / "rates.csv", rates);
-  WriteText(out.dir() / "views.csv", views_csv);
-  WriteReport(out.dir());
-  out.Commit();
-
-  std::printf("%s: %zu images, the target's pose in %zu (%d poor views dropped); intrinsics from %s\n", folder.c_str(),
-              v.images.size(), orientations.size(), poor, intrinsics_file.c_str());
+void PrintImu(const ImuCalibration& c, const ImuInputs& in, const CameraMount& mount, const CameraViews& v,
+              std::size_t frames_used, int poor, const std::string& out_dir) {
+  const Eigen::Vector3d rpy_deg = mount.rotation_rpy_rad * Degrees(1.0);
+  const Eigen::Vector3d sigma_deg = c.rotation_sigma_rad * Degrees(1.0);
+  const std::vector<ImuSample>& imu = in.imu;
+  std::printf("%s: %zu images, the target's pose in %zu (%d poor views dropped); intrinsics from %s\n",
+              in.folder.c_str(), v.images.size(), frames_used, poor, in.intrinsics_file.c_str());
   std::printf("  IMU: %zu samples over %.1f s\n", imu.size(), 1e-9 * static_cast<double>(imu.back().t_ns - imu.front().t_ns));
   std::printf("  correlation       time offset %+8.3f ms (rho %.4f)\n", 1e3 * c.correlation_offset_s, c.correlation);
   std::printf("  murk (Ceres)      time offset %+8.3f ms +- %.3f   rotation rpy [%.4f %.4f %.4f] deg +- [%.4f %.4f %.4f]\n",
               1e3 * c.time_offset_s, 1e3 * c.time_offset_sigma_s, rpy_deg.x(), rpy_deg.y(), rpy_deg.z(), sigma_deg.x(),
               sigma_deg.y(), sigma_deg.z());
   std::printf("                    gyro bias [%.5f %.5f %.5f] rad/s\n", c.gyro_bias.x(), c.gyro_bias.y(), c.gyro_bias.z());
-  if (ref) {
-    const Eigen::Vector3d r = ref->mount.rotation_rpy_rad * Degrees(1.0);
+  if (in.ref) {
+    const Eigen::Vector3d r = in.ref->mount.rotation_rpy_rad * Degrees(1.0);
     std::printf("  reference         time offset %+8.3f ms            rotation rpy [%.4f %.4f %.4f] deg\n",
-                1e3 * ref->mount.time_offset_s, r.x(), r.y(), r.z());
+                1e3 * in.ref->mount.time_offset_s, r.x(), r.y(), r.z());
     std::printf("  murk - reference  time offset %+8.3f ms            rotation %.4f deg\n",
-                1e3 * (c.time_offset_s - ref->mount.time_offset_s), *rotation_error_deg);
+                1e3 * (c.time_offset_s - in.ref->mount.time_offset_s), RotationErrorDeg(c, *in.ref));
   }
   std::printf("  %d frame pairs, %d dropped (> 3 x RMS), RMS %.5f rad, %d iterations%s\n", c.pairs_used,
               c.pairs_dropped, c.rms_rad, c.iterations, c.converged ? "" : " (not converged)");
-  std::printf("%s/report.html\n", o.out_dir.c_str());
+  std::printf("%s/report.html\n", out_dir.c_str());
+}
+
+}  // namespace
+
+int CalibrateImu(const CalibrateOptions& o) {
+  const ImuInputs in = ReadImuInputs(o);
+  CameraViews v = DetectAll(o.dataset, in.camera, in.target);
+  if (v.width != in.known.width || v.height != in.known.height)
+    throw ConfigError(in.intrinsics_file + ": for " + std::to_string(in.known.width) + "x" +
+                      std::to_string(in.known.height) + " images, those of " + in.folder + " are " +
+                      std::to_string(v.width) + "x" + std::to_string(v.height));
+  CheckViews(v, o, in.target);
+  std::string views_csv;
+  int poor = 0;
+  const std::vector<CameraOrientation> orientations = TargetOrientations(v, in, views_csv, poor);
+  const ImuCalibration c = CalibrateCameraImu(orientations, in.imu, in.folder);
+
+  Eigen::Isometry3d T_BS = Eigen::Isometry3d::Identity();
+  T_BS.linear() = c.R_B_C;
+  T_BS.translation() = in.p_B_C;
+  const CameraMount mount = drivers::MountFromTransform(T_BS);
+  StagedFolder out(o.out_dir, "--out");
+  drivers::WriteCameraSensorYaml((out.dir() / "sensor.yaml").string(), SensorYaml(in.known, T_BS, RateOf(v)),
+                                 in.camera + ", murk calibrate imu: T_BS rotation and timeshift_cam_imu calibrated, "
+                                             "its translation the dataset's",
+                                 "timeshift_cam_imu: " + FormatDouble(-c.time_offset_s) + "\n");
+  WriteText(out.dir() / "calibration.json",
+            ImuJson(c, in, mount, v, orientations.size(), poor, o).dump(2) + "\n");
+  WriteText(out.dir() / "rates.csv", RatesCsv(c));
+  WriteText(out.dir() / "views.csv", views_csv);
+  WriteReport(out.dir());
+  out.Commit();
+  PrintImu(c, in, mount, v, orientations.size(), poor, o.out_dir);
   return 0;
 }
 
