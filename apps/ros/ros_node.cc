@@ -53,8 +53,15 @@
 #include "models/geometry.h"
 #include "models/vehicle_spec.h"
 
-namespace murk::drivers {
+namespace murk::ros1 {
 namespace {
+
+using drivers::BytesPerPixelOf;
+using drivers::CheckImageMsg;
+using drivers::FromMsg;
+using drivers::RigFile;
+using drivers::RosTime;
+using drivers::StampNs;
 
 struct NodeTopics {
   std::string odometry{"/murk/odometry"};
@@ -406,23 +413,45 @@ NodeParams LoadNodeParams(const std::string& file) {
 }
 
 }  // namespace
-}  // namespace murk::drivers
+}  // namespace murk::ros1
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: murk_ros --config FILE   (or the private parameter ~config)\n"
+    "  the filter, the safety monitor and the MPC on live ROS1 topics: subscribes to the rig\n"
+    "  file's IMU and camera topics, publishes odometry, /tf, health and the DJI command\n"
+    "  (docs/hardware.md, \"The ROS1 node\").  ROS remappings (name:=value) are taken.\n"
+    "  exit codes: 0 done (the node was shut down), 2 bad input\n";
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "murk");
+  ros::init(argc, argv, "murk");  // takes the remappings out of argv; contacts no master
   std::string config;
-  for (int i = 1; i < argc; ++i)
-    if (std::string(argv[i]) == "--config" && i + 1 < argc) config = argv[++i];
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (arg == "--config" && i + 1 < argc) {
+      config = argv[++i];
+    } else {
+      std::fprintf(stderr, "murk_ros: %s: unknown option (murk_ros --help)\n", arg.c_str());
+      return 2;
+    }
+  }
   ros::NodeHandle nh, private_nh("~");
   if (config.empty()) private_nh.getParam("config", config);
   if (config.empty()) {
-    std::fprintf(stderr, "usage: murk_ros --config FILE  (or the private parameter ~config)\n");
-    return 1;
+    std::fputs(kUsage, stderr);
+    return 2;
   }
   try {
-    const murk::drivers::NodeParams params = murk::drivers::LoadNodeParams(config);
+    const murk::ros1::NodeParams params = murk::ros1::LoadNodeParams(config);
     const murk::drivers::RigFile rig = murk::drivers::ReadRigFile(params.rig.path);
-    murk::drivers::Node node(nh, params, rig);
+    murk::ros1::Node node(nh, params, rig);
     ROS_INFO("murk_ros: %s: IMU %s, %zu camera(s)", config.c_str(), rig.imu_topic.name.c_str(), rig.cameras.size());
     ros::spin();
     std::fprintf(stderr, "%s\n", node.Summary().c_str());
