@@ -1,9 +1,12 @@
 #include "calibration/sensor_statistics.h"
 
+
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <numeric>
+
+#include "models/quantile.h"
 
 namespace murk::calibration {
 
@@ -117,15 +120,6 @@ AllanNoise FitAllanNoise(const std::vector<double>& tau_s, const std::vector<dou
     out.random_walk_bounded = false;
   }
   return out;
-}
-
-double Quantile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double r = p * static_cast<double>(v.size() - 1);
-  const std::size_t i = static_cast<std::size_t>(r);
-  if (i + 1 >= v.size()) return v.back();
-  return v[i] + (r - static_cast<double>(i)) * (v[i + 1] - v[i]);
 }
 
 IntervalStats SampleIntervals(const std::vector<std::int64_t>& t_ns) {

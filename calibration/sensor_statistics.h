@@ -65,7 +65,5 @@ struct Sharpness {
 };
 Sharpness ImageSharpness(const float* image, int width, int height);  // row-major
 
-/// p-quantile (0…1) of values, linear between order statistics; 0 for none.
-double Quantile(std::vector<double> values, double p);
 
 }  // namespace murk::calibration

@@ -7,6 +7,7 @@
 #include "models/geometry.h"
 #include "harness/estimator_files.h"
 #include "harness/trajectory_metrics.h"
+#include "models/quantile.h"
 
 namespace murk {
 namespace {

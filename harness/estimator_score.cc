@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "models/quantile.h"
+
 namespace murk {
 namespace {
 

@@ -19,6 +19,7 @@
 #include "drivers/recording.h"
 #include "models/cpu_clock.h"
 #include "models/geometry.h"
+#include "models/quantile.h"
 #include "models/serial_worker.h"
 #include "harness/estimator_files.h"
 #include "harness/estimator_run.h"

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "harness/trajectory_metrics.h"
+#include "models/quantile.h"
 
 namespace murk {
 namespace fs = std::filesystem;

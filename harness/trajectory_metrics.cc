@@ -154,14 +154,6 @@ double AbsoluteTrajectoryError(const Trajectory& gt, const Trajectory& est) {
   return Statistics(AbsolutePositionErrors(pairs, Align(pairs, Alignment::kPosYaw))).rmse;
 }
 
-double Quantile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size())));
-  const std::size_t i = std::min(values.size() - 1, rank > 0 ? rank - 1 : 0);
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(i), values.end());
-  return values[i];
-}
-
 double PositionNees(const Eigen::Vector3d& estimated, const Eigen::Vector3d& truth, const Eigen::Matrix3d& covariance) {
   constexpr double kGaugeVariance_m2 = 1e-6;
   if (!(covariance.diagonal().minCoeff() >= kGaugeVariance_m2)) return NAN;

@@ -97,8 +97,6 @@ RelativeErrors RelativePoseErrors(const PosePairs& pairs, double delta, DeltaUni
 /// (what `murk eval --align posyaw` gives on groundtruth.tum and estimate.tum).
 double AbsoluteTrajectoryError(const Trajectory& gt, const Trajectory& est);
 
-/// The q-quantile (0..1) of `values` by the nearest-rank rule (0 if empty).
-double Quantile(std::vector<double> values, double q);
 
 /// The position's NEES e^T P^-1 e, e = estimated - truth; NaN (not defined)
 /// while the covariance is below (1 mm)^2 on some axis: then it is the gauge

@@ -16,6 +16,7 @@ endfunction()
 
 murk_test(models/config_test.cc LIBS murk_models)
 murk_test(models/geometry_test.cc LIBS murk_models)
+murk_test(models/quantile_test.cc LIBS murk_models)
 murk_test(sim/imu_model_test.cc LIBS murk_sim murk_calibration)
 murk_test(sim/world_test.cc LIBS murk_sim)
 murk_test(sim/image_motion_test.cc LIBS murk_sim)

@@ -14,6 +14,7 @@
 #include "drivers/recording.h"
 #include "models/output_folder.h"
 #include "models/params.h"
+#include "models/quantile.h"
 #include "models/thermal_agc.h"
 #include "calibration/sensor_statistics.h"
 #include "apps/cli/python_script.h"
@@ -26,7 +27,6 @@ using calibration::AllanDeviation;
 using calibration::BandRms;
 using calibration::ImageSharpness;
 using calibration::IntervalStats;
-using calibration::Quantile;
 using calibration::SampleIntervals;
 using calibration::Sharpness;
 using calibration::Spectrum;
