@@ -115,10 +115,14 @@ class FlightFiles {
 
 // Sample frames (with the filter's entropy masks) and the video: visible |
 // thermal, the regions the mask excludes tinted red, and a line with the
-// time, the estimate's error and the safety monitor's mode.
+// time, the estimate's error and the safety monitor's mode.  The video is
+// composed and encoded on a lane of its own (with more than one thread),
+// off the frame consumer that feeds the filter; H.264 in MP4, which
+// browsers play.
 class RunMedia {
  public:
-  RunMedia(const Scenario& scenario, const fs::path& dir) : scenario_(scenario), dir_(dir) {
+  RunMedia(const Scenario& scenario, const fs::path& dir, bool concurrent)
+      : scenario_(scenario), dir_(dir), video_lane_(concurrent, kMaxQueuedFrames) {
     if (params().frames_every_s > 0) fs::create_directories(dir / "frames");
   }
 
@@ -136,33 +140,61 @@ class RunMedia {
       next += ToNanoseconds(params().frames_every_s);
     }
     if (!params().video) return;
-    cv::Mat panel = Tinted(view, mask);
-    if (f.image.camera == CameraId::kThermal) {
-      last_thermal_panel_ = panel;
+    if (f.image.camera == CameraId::kThermal) {  // shown beside the next visible frame
+      thermal_view_ = view.clone();
+      thermal_mask_ = mask.clone();
       return;
     }
-    const auto& thermal = scenario_.params.sensors.thermal;
-    if (last_thermal_panel_.empty() && thermal.enabled)  // until its first frame
-      last_thermal_panel_ = cv::Mat::zeros(thermal.intrinsics.height, thermal.intrinsics.width, CV_8UC3);
-    if (!last_thermal_panel_.empty()) {
+    // A video frame every 1/video_rate_hz: the visible frame that opens the
+    // interval, with the latest thermal one.
+    if (f.exposure_ns < next_video_ns_) return;
+    const std::int64_t period_ns = ToNanoseconds(1.0 / params().video_rate_hz);
+    while (next_video_ns_ <= f.exposure_ns) next_video_ns_ += period_ns;
+    const double error_m = estimator ? estimator->latest_error_m() : std::nan("");
+    video_lane_.Post([this, view = view.clone(), mask = mask.clone(), thermal = thermal_view_,
+                      thermal_mask = thermal_mask_, t_ns = f.exposure_ns, error_m, mode] {
+      Encode(view, mask, thermal, thermal_mask, t_ns, error_m, mode);
+    });
+  }
+  /// Encodes what is queued and closes the video.
+  void Close() {
+    video_lane_.Finish();
+    video_.release();
+  }
+
+ private:
+  static constexpr std::size_t kMaxQueuedFrames = 64;  // then the consumer waits for the encoder
+
+  const OutputParams& params() const { return scenario_.params.output; }
+
+  void Encode(const cv::Mat& view, const cv::Mat& mask, const cv::Mat& thermal, const cv::Mat& thermal_mask,
+              std::int64_t t_ns, double error_m, controller::SafetyMode mode) {
+    cv::Mat panel = Tinted(view, mask);
+    const auto& k = scenario_.params.sensors.thermal;
+    cv::Mat thermal_panel = thermal.empty() ? cv::Mat() : Tinted(thermal, thermal_mask);
+    if (thermal_panel.empty() && k.enabled)  // until its first frame
+      thermal_panel = cv::Mat::zeros(k.intrinsics.height, k.intrinsics.width, CV_8UC3);
+    if (!thermal_panel.empty()) {
       cv::Mat scaled;
-      cv::resize(last_thermal_panel_, scaled,
-                 cv::Size(last_thermal_panel_.cols * panel.rows / last_thermal_panel_.rows, panel.rows));
+      cv::resize(thermal_panel, scaled, cv::Size(thermal_panel.cols * panel.rows / thermal_panel.rows, panel.rows));
       cv::hconcat(panel, scaled, panel);
     }
-    cv::vconcat(panel, StatusStrip(panel.cols, f.exposure_ns, estimator, mode), panel);
+    if (params().video_scale < 1.0)
+      cv::resize(cv::Mat(panel), panel, cv::Size(), params().video_scale, params().video_scale, cv::INTER_AREA);
+    cv::vconcat(panel, StatusStrip(panel.cols, t_ns, error_m, mode), panel);
     if (!video_.isOpened()) {
       video_size_ = panel.size();  // the first frame's (the thermal view may join later)
-      video_.open((dir_ / "video.mp4").string(), cv::VideoWriter::fourcc('m', 'p', '4', 'v'),
-                  scenario_.params.sensors.visible.rate_hz, video_size_);
+      // H.264 (Debian's FFmpeg has it); MPEG-4 part 2 where it is missing
+      // (a larger file that browsers do not play).
+      const std::string path = (dir_ / "video.mp4").string();
+      const double fps = std::min(params().video_rate_hz, scenario_.params.sensors.visible.rate_hz);
+      if (!video_.open(path, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, video_size_) &&
+          !video_.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, video_size_))
+        throw std::runtime_error(path + ": OpenCV cannot encode an MP4 video here; set output.video=false");
     }
     if (panel.size() != video_size_) cv::resize(cv::Mat(panel), panel, video_size_);
     video_.write(panel);
   }
-  void Close() { video_.release(); }
-
- private:
-  const OutputParams& params() const { return scenario_.params.output; }
 
   // The view in colour, where the mask excludes tinted red.
   static cv::Mat Tinted(const cv::Mat& view, const cv::Mat& mask) {
@@ -176,10 +208,8 @@ class RunMedia {
     return panel;
   }
 
-  static cv::Mat StatusStrip(int width, std::int64_t t_ns, const EstimatorRun* estimator,
-                             controller::SafetyMode mode) {
+  static cv::Mat StatusStrip(int width, std::int64_t t_ns, double error_m, controller::SafetyMode mode) {
     char text[128];
-    const double error_m = estimator ? estimator->latest_error_m() : std::nan("");
     if (std::isfinite(error_m))
       std::snprintf(text, sizeof text, "t %.2f s   estimate error %.3f m   %s", ToSeconds(t_ns), error_m,
                     controller::ToString(mode));
@@ -194,9 +224,12 @@ class RunMedia {
   const Scenario& scenario_;
   fs::path dir_;
   std::map<CameraId, std::int64_t> next_frame_ns_;  // per camera
+  std::int64_t next_video_ns_{0};                   // the next video frame's exposure
+  cv::Mat thermal_view_, thermal_mask_;             // the latest thermal frame
+  // Touched only by the lane's tasks:
   cv::VideoWriter video_;
   cv::Size video_size_;
-  cv::Mat last_thermal_panel_;
+  SerialWorker video_lane_;  // last: it finishes its tasks before the members above go
 };
 
 // The sensors as delivered (output.record): the IMU and the truth at every
@@ -317,12 +350,12 @@ nlohmann::ordered_json MetricsJson(const Scenario& scenario, const RunMetrics& m
 // thread of its own with more than one thread).
 class FrameSide {
  public:
-  FrameSide(const Scenario& scenario, const FlightLoop& loop, const fs::path& dir, EstimateFeed* feed,
-            RunMetrics* metrics)
+  FrameSide(const Scenario& scenario, const FlightLoop& loop, const fs::path& dir, bool concurrent,
+            EstimateFeed* feed, RunMetrics* metrics)
       : closed_loop_(scenario.params.control.state_source == StateSource::kEstimate),
         feed_(feed),
         metrics_(metrics),
-        media_(scenario, dir),
+        media_(scenario, dir, concurrent),
         recorder_(MakeFlightRecorder(scenario, dir)) {
     const auto& sensors = scenario.params.sensors;
     if (scenario.params.estimator.ekf.enabled && scenario.params.HasCameras() &&
@@ -338,16 +371,20 @@ class FrameSide {
       throw;
     }
   }
-  /// The filter's last frames and scores, the recording closed (after the
-  /// consumer has finished).
+  /// The filter's last frames and scores, the recording and the video
+  /// closed (after the consumer has finished).
   void Finish() {
     if (estimator_) {
       CountAndRecord(estimator_->Drain());
       metrics_->estimator = estimator_->Finish();
     }
     if (recorder_) recorder_->Finish();
+    try {
+      media_.Close();
+    } catch (const std::exception& e) {
+      if (metrics_->status == "ok") metrics_->status = e.what();
+    }
   }
-  void Close() { media_.Close(); }
   double latest_error_m() const { return estimator_ ? estimator_->latest_error_m() : std::nan(""); }
 
  private:
@@ -405,7 +442,7 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   FlightFiles files(partial);
   RunMetrics metrics;
   metrics.threads = threads;
-  FrameSide frames(scenario, loop, partial, &feed, &metrics);
+  FrameSide frames(scenario, loop, partial, threads > 1, &feed, &metrics);
   FlightStats stats(scenario);
 
   constexpr std::size_t kMaxQueuedSteps = 2000;  // how far the physics may run ahead of the consumer
@@ -452,7 +489,6 @@ RunMetrics RunScenario(const Scenario& scenario, const std::string& out_dir,
   if (threads == 1) cpu.physics_control_s -= cpu.Cameras() + cpu.estimator_s;  // all on this thread
   WriteText(partial / "metrics.json", MetricsJson(scenario, metrics).dump(2) + "\n");
   files.Close();
-  frames.Close();
   if (finish) finish(partial.string());
   folder.Commit();
   return metrics;

@@ -98,6 +98,8 @@ struct EventParams {
 struct OutputParams {
   double frames_every_s{0.0};  // 0: no sample frames
   bool video{true};            // video.mp4: visible | thermal with the masks and the estimate's error
+  double video_rate_hz{10.0};  // frames per second of video.mp4 (at most the visible camera's rate)
+  double video_scale{0.75};    // its size against the cameras' images
   // dataset/: the sensors as delivered, for murk replay and other
   // estimators: "" none, "euroc" an EuRoC ASL folder, "bag" a ROS1 bag
   // (drivers/recording.h); with the filter's settings as estimator.yaml.
@@ -107,6 +109,8 @@ struct OutputParams {
   void Visit(V& v) {
     v("frames_every_s", frames_every_s, NonNegative());
     v("video", video);
+    v("video_rate_hz", video_rate_hz, InRange(1.0, 120.0));
+    v("video_scale", video_scale, InRange(0.25, 1.0));
     v("record", record, OneOf({"", "euroc", "bag"}));
   }
 };

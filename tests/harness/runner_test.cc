@@ -85,10 +85,17 @@ TEST_F(Runner, CameraScenarioWritesFramesVideoAndCounts) {
     EXPECT_TRUE(fs::is_regular_file(dir_ / "a" / f)) << f;
   cv::VideoCapture video((dir_ / "a" / "video.mp4").string());
   ASSERT_TRUE(video.isOpened());
-  EXPECT_EQ(static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT)), 20);
+  // output.video_rate_hz 10 of the visible 20 Hz, H.264 (browsers play
+  // it), at output.video_scale 0.75 of visible | thermal, and the strip.
+  EXPECT_EQ(static_cast<int>(video.get(cv::CAP_PROP_FRAME_COUNT)), 10);
+  EXPECT_EQ(static_cast<int>(video.get(cv::CAP_PROP_FOURCC)), cv::VideoWriter::fourcc('a', 'v', 'c', '1'));
   cv::Mat frame;
   ASSERT_TRUE(video.read(frame));
-  EXPECT_GT(frame.cols, frame.rows * 2);  // visible | thermal
+  const CameraRig rig = LoadScenario(mine, {}).rig();
+  const int height = rig.visible.intrinsics.height;
+  const int width = rig.visible.intrinsics.width + rig.thermal.intrinsics.width * height / rig.thermal.intrinsics.height;
+  EXPECT_NEAR(frame.cols, 0.75 * width, 2.0);
+  EXPECT_NEAR(frame.rows, 0.75 * height + 28, 2.0);
 }
 
 }  // namespace
