@@ -461,4 +461,56 @@ int BenchCalibrate(const std::string& dataset, const std::string& camera, const 
   return Finish(reporter.figures, json_file);
 }
 
+namespace {
+
+// A benchmark's figures: a JSON object of numbers, as Finish writes it.
+std::map<std::string, double> ReadFigures(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file + ": cannot read");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw ConfigError(file + ": not JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object()) throw ConfigError(file + ": expected a JSON object of figures, as murk bench --json writes");
+  std::map<std::string, double> figures;
+  for (const auto& [key, value] : j.items()) {
+    if (!value.is_number()) throw ConfigError(file + ": " + key + ": expected a number");
+    figures[key] = value.get<double>();
+  }
+  return figures;
+}
+
+// Rates are better higher; every other figure is a cost.
+bool IsRate(const std::string& key) {
+  return key == "real_time_factor" || (key.size() > 6 && key.compare(key.size() - 6, 6, "_per_s") == 0);
+}
+
+}  // namespace
+
+int BenchCompare(const std::string& old_file, const std::string& new_file, double slower) {
+  const std::map<std::string, double> a = ReadFigures(old_file), b = ReadFigures(new_file);
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : a)
+    if (b.count(key)) keys.push_back(key);
+  if (keys.empty()) throw ConfigError(new_file + ": no figure in common with " + old_file);
+  std::printf("%-28s %12s %12s %8s\n", "figure", "old", "new", "new/old");
+  for (const std::string& key : keys) {
+    const double o = a.at(key), n = b.at(key);
+    const double ratio = o != 0.0 ? n / o : std::nan("");
+    const double worse = IsRate(key) ? 1.0 / ratio : ratio;  // > 1: slower
+    const char* verdict = key == "threads" || key == "sim_duration_s" || !std::isfinite(worse) ? ""
+                          : worse > slower                                                  ? "  slower"
+                          : worse < 1.0 / slower                                            ? "  faster"
+                                                                                            : "";
+    std::printf("%-28s %12.6g %12.6g %8.3f%s\n", key.c_str(), o, n, ratio, verdict);
+  }
+  for (const auto& [key, value] : a)
+    if (!b.count(key)) std::printf("%-28s %12.6g %12s\n", key.c_str(), value, "(gone)");
+  for (const auto& [key, value] : b)
+    if (!a.count(key)) std::printf("%-28s %12s %12.6g\n", key.c_str(), "(new)", value);
+  return 0;
+}
+
 }  // namespace murk::cli

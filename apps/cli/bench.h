@@ -46,4 +46,12 @@ int BenchMask(const std::string& scenario_file, const std::string& json_file);
 int BenchCalibrate(const std::string& dataset, const std::string& camera, const std::string& target_file,
                    const std::string& json_file);
 
+/// Two benchmarks' JSON files side by side (`murk bench … --json`): per
+/// figure both values and new/old.  For the CPU figures (cpu_*, share_*,
+/// *_ms, *_s) a ratio above `slower` is marked "slower", below 1/`slower`
+/// "faster"; for rates (real_time_factor, *_per_s) the other way round.
+/// Prints only: timing never fails (0); a file that is missing, not a JSON
+/// object of numbers, or shares no figure with the other is ConfigError.
+int BenchCompare(const std::string& old_file, const std::string& new_file, double slower = 1.2);
+
 }  // namespace murk::cli

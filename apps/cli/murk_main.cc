@@ -75,6 +75,9 @@ constexpr CommandHelp kCommands[] = {
     {"bench", "murk bench physics|control|render|mask|loop|sweep [--scenario FILE] [--json FILE] [--threads N]",
      "Benchmarks: loop flies a whole scenario and prints the real-time factor and each part's CPU per\n"
      "simulated second; sweep (tools/bench_sweep.py) the Dask engine's overhead (docs/performance.md)."},
+    {"bench compare", "murk bench compare OLD.json NEW.json",
+     "Two benchmarks' --json files side by side: each figure, new/old, and the CPU figures more than\n"
+     "1.2x slower or faster marked (docs/performance.md). Prints only: timing never fails."},
     {"bench calibrate", "murk bench calibrate [--dataset DIR] [--camera camN] [--target FILE] [--json FILE]",
      "The AprilGrid detection per image and the calibration solve, on the real EuRoC images by default."},
     {"replay", "murk replay DATASET|BAG [--calib RIG.yaml] [--out DIR] [--set estimator.key=value]...",
@@ -356,8 +359,12 @@ int Run(const std::vector<std::string>& args) {
 }
 
 int Bench(const std::vector<std::string>& args) {
-  if (args.size() < 2) throw UsageError("bench needs a target: physics, control, render, mask, loop, calibrate");
+  if (args.size() < 2) throw UsageError("bench needs a target: physics, control, render, mask, loop, calibrate, compare");
   const std::string target = args[1];
+  if (target == "compare") {
+    if (args.size() != 4) throw UsageError("bench compare needs two files: OLD.json NEW.json");
+    return murk::cli::BenchCompare(args[2], args[3]);
+  }
   if (target == "calibrate") {
     // The real EuRoC calibration images unless told otherwise.
     std::string dataset = std::string(MURK_SOURCE_DIR) + "/../shared/data/euroc_calib_aprilgrid", camera = "cam0",
@@ -392,7 +399,7 @@ int Bench(const std::vector<std::string>& args) {
   if (target == "render") return murk::cli::BenchRender(scenario_file, json_file, threads);
   if (target == "mask") return murk::cli::BenchMask(scenario_file, json_file);
   if (target == "loop") return murk::cli::BenchLoop(scenario_file, json_file, threads);
-  throw UsageError("unknown bench target " + target + " (targets: physics, control, render, mask, loop, calibrate)");
+  throw UsageError("unknown bench target " + target + " (targets: physics, control, render, mask, loop, calibrate, compare)");
 }
 
 // A positive number for `option`, or a UsageError naming it.

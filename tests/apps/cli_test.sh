@@ -44,7 +44,7 @@ expect_bad bad_seed "--set seed: seed: expected a non-negative integer, got '-3'
 expect_bad mistyped_section "--set sensrs.imu.rate_hz: sensrs: unknown key" "$head" --set sensrs.imu.rate_hz=100
 
 # --help on every command and subcommand: exit 0, its own usage on stdout.
-for cmd in run trials sweep tune render mask bench "bench calibrate" replay eval identify \
+for cmd in run trials sweep tune render mask bench "bench calibrate" "bench compare" replay eval identify \
            "calibrate intrinsics" "calibrate stereo" "calibrate imu" "calibrate imu-noise" fidelity; do
   # shellcheck disable=SC2086
   "$murk" $cmd --help >"$tmp/stdout" 2>"$tmp/stderr"; code=$?
@@ -139,6 +139,30 @@ for args in "$tmp/not_a_dataset|no imu0/ folder" "$tmp/nowhere|not a dataset fol
     passed=$((passed+1)); echo "ok   replay: $(cat "$tmp/stderr")"
   else
     failures=$((failures+1)); echo "FAIL replay ${argv[*]}: exit $code"; cat "$tmp/stderr"
+  fi
+done
+
+# murk bench compare: each common figure's new/old, costs above 1.2x marked
+# slower, a rate that fell marked slower too; it always exits 0.  Bad
+# files: exit 2, one line.
+printf '{"real_time_factor": 1.5, "cpu_thermal_formation": 0.2, "cpu_total": 1.0, "threads": 2, "gone_ms": 3}\n' > "$tmp/old.json"
+printf '{"real_time_factor": 1.0, "cpu_thermal_formation": 0.5, "cpu_total": 1.1, "threads": 2, "new_ms": 4}\n' > "$tmp/new.json"
+"$murk" bench compare "$tmp/old.json" "$tmp/new.json" >"$tmp/stdout" 2>"$tmp/stderr"; code=$?
+if [ $code -eq 0 ] && grep -qE '^cpu_thermal_formation +0.2 +0.5 +2.500  slower$' "$tmp/stdout" &&
+   grep -qE '^real_time_factor +1.5 +1 +0.667  slower$' "$tmp/stdout" && grep -qE '^cpu_total +1 +1.1 +1.100$' "$tmp/stdout" &&
+   grep -qE '^gone_ms .*\(gone\)$' "$tmp/stdout" && grep -qE '^new_ms +\(new\) +4$' "$tmp/stdout"; then
+  passed=$((passed+1)); echo "ok   bench_compare"
+else
+  failures=$((failures+1)); echo "FAIL bench_compare: exit $code"; cat "$tmp/stdout" "$tmp/stderr"
+fi
+printf '{"a": "fast"}\n' > "$tmp/bad.json"
+for args in "$tmp/nowhere.json|nowhere.json: cannot read" "$tmp/bad.json|bad.json: a: expected a number"; do
+  want="${args#*|}"
+  "$murk" bench compare "$tmp/old.json" "${args%%|*}" >/dev/null 2>"$tmp/stderr"; code=$?
+  if [ $code -eq 2 ] && [ "$(wc -l < "$tmp/stderr")" -eq 1 ] && grep -qF "$want" "$tmp/stderr"; then
+    passed=$((passed+1)); echo "ok   bench_compare: $(cat "$tmp/stderr")"
+  else
+    failures=$((failures+1)); echo "FAIL bench_compare ${args%%|*}: exit $code"; cat "$tmp/stderr"
   fi
 done
 
