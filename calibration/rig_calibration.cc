@@ -23,21 +23,14 @@ CameraIntrinsics ToIntrinsics(const CameraParams& c) {
   k.cx = c.k[2];
   k.cy = c.k[3];
   k.distortion = c.model;
-  k.k1 = c.d[0];
-  k.k2 = c.d[1];
-  if (c.model == DistortionModel::kRadTan) {
-    k.p1 = c.d[2];
-    k.p2 = c.d[3];
-  } else {
-    k.k3 = c.d[2];
-    k.k4 = c.d[3];
-  }
+  k.SetCoefficients(c.d);
   return k;
 }
 
 CameraParams FromIntrinsics(const CameraIntrinsics& k) {
   return {k.distortion, k.width, k.height, {k.fx, k.fy, k.cx, k.cy}, k.Coefficients()};
 }
+
 namespace {
 
 // The residual of one observation in camera 0 (no extrinsic block) or in a
@@ -175,14 +168,6 @@ ceres::Solver::Summary Solve(const Target& target, const RigProblem& p, const st
   return summary;
 }
 
-}  // namespace
-
-double ReprojectionRms(const Target& target, const RigProblem& problem) {
-  return Rms(Residuals(target, problem), std::vector<bool>(problem.observations.size(), true));
-}
-
-namespace {
-
 // The solution's 1σ: the covariance of the cameras' blocks and of the
 // extrinsics (camera 0's is no block of the problem: the identity), scaled
 // by the residual variance s² = Σ|r|²/(2·corners − parameters).
@@ -245,6 +230,10 @@ void AddUncertainty(const RigProblem& p, const std::vector<bool>& use, Blocks& b
 }
 
 }  // namespace
+
+double ReprojectionRms(const Target& target, const RigProblem& problem) {
+  return Rms(Residuals(target, problem), std::vector<bool>(problem.observations.size(), true));
+}
 
 RigSolution SolveRig(const Target& target, const RigProblem& problem_in, const SolveParams& params) {
   if (problem_in.cameras.empty() || problem_in.T_C0_C.size() != problem_in.cameras.size() ||

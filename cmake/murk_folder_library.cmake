@@ -11,7 +11,6 @@
 # (murk_ompl and murk_ros1 wrap Debian's OMPL and ROS1, not folders.)
 # The applications (apps/) sit above all of them and are not folder
 # libraries.
-set(murk_folders models sim estimator controller drivers calibration harness)
 set(murk_allowed_models "")
 set(murk_allowed_sim "murk_models")
 set(murk_allowed_estimator "murk_models")                 # never MuJoCo or GL
@@ -27,7 +26,7 @@ function(murk_folder_library)
   endif()
   foreach(dep IN LISTS ARG_PUBLIC_DEPS ARG_PRIVATE_DEPS)
     string(REGEX REPLACE "^murk_" "" folder "${dep}")
-    if(folder IN_LIST murk_folders AND NOT dep IN_LIST murk_allowed_${ARG_NAME})
+    if(DEFINED murk_allowed_${folder} AND NOT dep IN_LIST murk_allowed_${ARG_NAME})
       message(FATAL_ERROR "murk_folder_library: ${ARG_NAME}/ may not link ${dep} "
                           "(allowed: ${murk_allowed_${ARG_NAME}}; cmake/murk_folder_library.cmake)")
     endif()

@@ -142,15 +142,7 @@ CameraCalibration ReadCameraSensorYaml(const std::string& path) {
            f.root["distortion_model"]);
   }
   const std::vector<double> d = f.Numbers(f.Required("distortion_coefficients"), "distortion_coefficients", 4);
-  c.intrinsics.k1 = d[0];
-  c.intrinsics.k2 = d[1];
-  if (c.intrinsics.distortion == DistortionModel::kRadTan) {
-    c.intrinsics.p1 = d[2];
-    c.intrinsics.p2 = d[3];
-  } else {
-    c.intrinsics.k3 = d[2];
-    c.intrinsics.k4 = d[3];
-  }
+  c.intrinsics.SetCoefficients({d[0], d[1], d[2], d[3]});
   c.mount = MountFromTransform(Transform(f));
   if (const YAML::Node m = f.root["murk_mount"]) {
     // murk's own recordings: the mount's angles as the simulator's rig had

@@ -5,6 +5,15 @@
 #include <cmath>
 
 namespace murk {
+namespace {
+
+// dθ_d/dθ = 1 + 3k1·θ² + 5k2·θ⁴ + 7k3·θ⁶ + 9k4·θ⁸.
+double EquidistantThetaSlope(double theta, const double* d) {
+  const double t2 = theta * theta;
+  return 1.0 + t2 * (3.0 * d[0] + t2 * (5.0 * d[1] + t2 * (7.0 * d[2] + t2 * 9.0 * d[3])));
+}
+
+}  // namespace
 
 CameraModel::CameraModel(const CameraIntrinsics& k) : k_(k), d_(k.Coefficients()) {
   if (k.distortion == DistortionModel::kEquidistant && (k.p1 != 0.0 || k.p2 != 0.0))
@@ -32,11 +41,10 @@ Eigen::Vector2d CameraModel::Distort(const Eigen::Vector2d& x_n, Eigen::Matrix2d
     J->setIdentity();
     return d;
   }
-  const double r = std::sqrt(r2), theta = std::atan(r), t2 = theta * theta;
-  const double theta_d = theta * (1.0 + t2 * (k_.k1 + t2 * (k_.k2 + t2 * (k_.k3 + t2 * k_.k4))));
-  const double dtheta_d = 1.0 + t2 * (3.0 * k_.k1 + t2 * (5.0 * k_.k2 + t2 * (7.0 * k_.k3 + t2 * 9.0 * k_.k4)));
+  const double r = std::sqrt(r2), theta = std::atan(r);
+  const double theta_d = EquidistantTheta(theta, d_.data());
   const double s = theta_d / r;
-  const double ds_dr = (dtheta_d * r / (1.0 + r2) - theta_d) / r2;
+  const double ds_dr = (EquidistantThetaSlope(theta, d_.data()) * r / (1.0 + r2) - theta_d) / r2;
   *J = s * Eigen::Matrix2d::Identity() + (ds_dr / r) * x_n * x_n.transpose();
   return d;
 }
@@ -47,10 +55,7 @@ Eigen::Vector2d CameraModel::Undistort(const Eigen::Vector2d& x_d) const {
     if (theta_d < 1e-12) return x_d;
     double theta = theta_d;
     for (int i = 0; i < 20; ++i) {
-      const double t2 = theta * theta;
-      const double f = theta * (1.0 + t2 * (k_.k1 + t2 * (k_.k2 + t2 * (k_.k3 + t2 * k_.k4)))) - theta_d;
-      const double df = 1.0 + t2 * (3.0 * k_.k1 + t2 * (5.0 * k_.k2 + t2 * (7.0 * k_.k3 + t2 * 9.0 * k_.k4)));
-      const double step = f / df;
+      const double step = (EquidistantTheta(theta, d_.data()) - theta_d) / EquidistantThetaSlope(theta, d_.data());
       theta -= step;
       if (std::abs(step) < 1e-15) break;
     }

@@ -33,6 +33,13 @@ struct EnumNames<DistortionModel> {
                                                                        {DistortionModel::kEquidistant, "equidistant"}};
 };
 
+/// θ_d(θ) = θ·(1 + k1·θ² + k2·θ⁴ + k3·θ⁶ + k4·θ⁸), equidistant's d = (k1..k4).
+template <class T>
+T EquidistantTheta(const T& theta, const T* d) {
+  const T t2 = theta * theta;
+  return theta * (T(1.0) + t2 * (d[0] + t2 * (d[1] + t2 * (d[2] + t2 * d[3]))));
+}
+
 /// x_d of normalised (x, y) under `model` with its four coefficients d
 /// (radtan: k1, k2, p1, p2; equidistant: k1..k4), the equations above.  A
 /// template on the scalar: the calibrator's Ceres problem differentiates it
@@ -53,10 +60,7 @@ void DistortPoint(DistortionModel model, const T* d, const T& x, const T& y, T* 
   T scale(1.0);
   if (r2 > T(1e-16)) {
     const T r = sqrt(r2);
-    const T theta = atan(r);
-    const T t2 = theta * theta;
-    const T theta_d = theta * (T(1.0) + t2 * (d[0] + t2 * (d[1] + t2 * (d[2] + t2 * d[3]))));
-    scale = theta_d / r;
+    scale = EquidistantTheta(atan(r), d) / r;
   }
   *x_d = scale * x;
   *y_d = scale * y;
@@ -90,6 +94,18 @@ struct CameraIntrinsics {
   std::array<double, 4> Coefficients() const {
     return distortion == DistortionModel::kRadTan ? std::array<double, 4>{k1, k2, p1, p2}
                                                   : std::array<double, 4>{k1, k2, k3, k4};
+  }
+  /// Sets them, the other model's two left as they are.
+  void SetCoefficients(const std::array<double, 4>& d) {
+    k1 = d[0];
+    k2 = d[1];
+    if (distortion == DistortionModel::kRadTan) {
+      p1 = d[2];
+      p2 = d[3];
+    } else {
+      k3 = d[2];
+      k4 = d[3];
+    }
   }
 
   template <class V>

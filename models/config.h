@@ -130,8 +130,7 @@ class ConfigReader {
       for (const auto& [v, name] : EnumNames<T>::kNames) names.emplace_back(name);
       std::string text;
       ReadScalar(node, full, text, OneOf(names));
-      for (const auto& [v, name] : EnumNames<T>::kNames)
-        if (text == name) value = v;
+      value = *ValueOfName<T>(text);  // OneOf refused any other name
     } else {
       ReadScalar(node, full, value, check);
     }

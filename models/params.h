@@ -38,6 +38,14 @@ const char* NameOfValue(E value) {
   return "?";
 }
 
+/// The value whose YAML name is `name` (EnumNames<E>); nullopt for none.
+template <class E>
+std::optional<E> ValueOfName(const std::string& name) {
+  for (const auto& [v, n] : EnumNames<E>::kNames)
+    if (name == n) return v;
+  return std::nullopt;
+}
+
 /// A check attached to one field: an inclusive or exclusive numeric range, or
 /// a set of allowed strings.
 struct Check {

@@ -215,13 +215,13 @@ def begin_trial(trial, space, out):
     return ActiveTrial(trial, params, folder)
 
 
-def resume(study, optuna, space, seeds, out, begin):
+def resume(study, optuna, space, seeds, out):
     """An interrupted study's running trials, begun again (their finished flights are reused); the
     flights the kill stopped leave nothing, even if a trial is pruned before it flies them again.
     So does a flight of a trial that had already ended: pruned on its first seed while the next was
     in the air, the kill stopped that one."""
     from optuna.trial import TrialState
-    active = [begin(optuna.trial.Trial(study, ft._trial_id))
+    active = [begin_trial(optuna.trial.Trial(study, ft._trial_id), space, out)
               for ft in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))]
     ended = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED))
     folders = {at.folder for at in active} | {setting_dir(out, t.params) for t in ended if len(t.params) == len(space)}
@@ -237,7 +237,7 @@ def optimise(study, optuna, engine, space, seeds, metric, agg, n_trials, base_ru
     finished = lambda: len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.PRUNED,
                                                                       TrialState.FAIL)))
     begin = lambda trial: begin_trial(trial, space, out)
-    active = resume(study, optuna, space, seeds, out, begin)
+    active = resume(study, optuna, space, seeds, out)
     progress = engines.Progress("tune", n_trials, finished(), unit="trials")
     inflight = {}  # run folder → ActiveTrial
 

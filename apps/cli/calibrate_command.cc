@@ -670,10 +670,10 @@ CameraParams KnownCamera(const std::string& file) {
     try {
       j = ordered_json::parse(in);
       if (j.contains("cameras")) throw ConfigError(file + ": a stereo calibration: give one camera's sensor.yaml");
-      const std::string model = j.at("model").get<std::string>();
-      if (model != "radtan" && model != "equidistant")
-        throw ConfigError(file + ": model: expected radtan or equidistant, got " + model);
-      c.model = model == "radtan" ? DistortionModel::kRadTan : DistortionModel::kEquidistant;
+      const std::string name = j.at("model").get<std::string>();
+      const std::optional<DistortionModel> model = ValueOfName<DistortionModel>(name);
+      if (!model) throw ConfigError(file + ": model: expected radtan or equidistant, got " + name);
+      c.model = *model;
       c.width = j.at("resolution").at(0).get<int>();
       c.height = j.at("resolution").at(1).get<int>();
       for (std::size_t i = 0; i < 4; ++i) {

@@ -548,9 +548,9 @@ int Calibrate(const std::vector<std::string>& args) {
     else if (imu && a == "--intrinsics") o.intrinsics_file = TakeValue(args, i);
     else if (!imu && a == "--model") {
       const std::string v = TakeValue(args, i);
-      if (v == "radtan") o.model = murk::DistortionModel::kRadTan;
-      else if (v == "equidistant") o.model = murk::DistortionModel::kEquidistant;
-      else throw UsageError("--model " + v + ": expected radtan or equidistant");
+      const std::optional<murk::DistortionModel> model = murk::ValueOfName<murk::DistortionModel>(v);
+      if (!model) throw UsageError("--model " + v + ": expected radtan or equidistant");
+      o.model = *model;
     } else if (a.rfind("--", 0) == 0) throw UsageError("unknown option " + a);
     else if (o.dataset.empty()) o.dataset = a;
     else throw UsageError("unexpected argument " + a);
