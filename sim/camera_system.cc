@@ -118,7 +118,7 @@ CameraSystem::CameraSystem(const World& world, const CameraRig& rig,
     std::vector<ThermalMaterial> per_geom;
     for (int g = 0; g < world.geom_count(); ++g) per_geom.push_back(materials.Find(world.GeomMaterial(g)));
     thermal_ = std::make_unique<ThermalCamera>(rig.thermal, materials.air_temperature_c,
-                                               std::move(per_geom), Mix(seed, 2));
+                                               std::move(per_geom), GeomSurfaces(world), Mix(seed, 2));
     thermal_lane_ = std::make_unique<CameraLane>(world.model(), thermal_->geometry().render_view(),
                                                  render.shadows, concurrent);
   }

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "models/messages.h"
@@ -14,21 +15,26 @@ namespace {
 constexpr double kMinC = -60.0, kMaxC = 401.0, kStepC = 0.25;
 constexpr int kDetailOctaves = 4;
 constexpr int kTextureOctaves = 3;
+// Row stripes for cv::parallel_for_: a few per thread, each long enough to
+// reuse its tiles of surface detail.
+constexpr double kParallelStripes = 8;
 
-// A surface's footprint at sample (v, u) of a grid of world points (one
-// per pixel, or per coarse-grid node): along each image axis the distance
-// to the nearer neighbour on the same surface (so that a silhouette does not
-// blur the surface beside it), the larger of the two axes; ∞ with no
-// neighbour on the surface.
+// The square of a surface's footprint at sample (v, u) of a grid of points
+// (one per pixel, or per coarse-grid node): along each image axis the
+// distance to the nearer neighbour on the same surface (so that a silhouette
+// does not blur the surface beside it), the larger of the two axes; ∞ with
+// no neighbour on the surface.
 template <class Point>
-double SurfaceFootprint(const cv::Mat& ids, const cv::Mat& points, int v, int u) {
+typename Point::value_type SquaredSurfaceFootprint(const cv::Mat& ids, const cv::Mat& points, int v, int u) {
+  using T = typename Point::value_type;
   const int id = ids.at<int>(v, u);
   auto along = [&](int dv, int du) {
-    double best = std::numeric_limits<double>::infinity();
+    T best = std::numeric_limits<T>::infinity();
     for (int sgn : {-1, 1}) {
       const int vv = v + sgn * dv, uu = u + sgn * du;
       if (vv < 0 || vv >= ids.rows || uu < 0 || uu >= ids.cols || ids.at<int>(vv, uu) != id) continue;
-      best = std::min(best, cv::norm(points.at<Point>(vv, uu) - points.at<Point>(v, u)));
+      const Point d = points.at<Point>(vv, uu) - points.at<Point>(v, u);
+      best = std::min(best, d.dot(d));
     }
     return best;
   };
@@ -36,9 +42,19 @@ double SurfaceFootprint(const cv::Mat& ids, const cv::Mat& points, int v, int u)
 }
 
 // The band limit of value noise of lattice `scale_m` sampled every
-// `footprint_m`: an octave of lattice L is whole while L ≥ 4·footprint and
-// gone at L = 2·footprint (ValueNoise3's fractional octave count).
-double ResolvedOctaves(double scale_m, double footprint_m) { return std::log2(scale_m / footprint_m) - 1.0; }
+// s = √footprint_sq: an octave of lattice L is whole while L ≥ 4·s and gone
+// at L = 2·s (ValueNoise3's fractional octave count), log2(scale / s) − 1.
+template <class T>
+T ResolvedOctaves(T scale_m, T footprint_sq) {
+  return T(0.5) * std::log2(scale_m * scale_m / footprint_sq) - T(1);
+}
+
+// Per geom, the lattice of its material's detail (0: none).
+std::vector<double> DetailScales(const std::vector<ThermalMaterial>& materials) {
+  std::vector<double> scale;
+  for (const ThermalMaterial& m : materials) scale.push_back(m.detail_amplitude_K > 0.0 ? m.detail_scale_m : 0.0);
+  return scale;
+}
 
 double PlanckBand(double T_kelvin) {
   constexpr double h = 6.62607015e-34, c = 2.99792458e8, k = 1.380649e-23;
@@ -74,7 +90,8 @@ inline double InterpolateRadiance(const std::vector<double>& t, double temperatu
 double BandRadiance(double temperature_c) { return InterpolateRadiance(RadianceTable(), temperature_c); }
 
 ThermalCamera::ThermalCamera(const ThermalCameraParams& params, double air_temperature_c,
-                             std::vector<ThermalMaterial> geom_materials, std::uint64_t seed)
+                             std::vector<ThermalMaterial> geom_materials, std::vector<GeomSurface> geom_surfaces,
+                             std::uint64_t seed)
     : params_(params),
       air_temperature_c_(air_temperature_c),
       geom_materials_(std::move(geom_materials)),
@@ -82,7 +99,7 @@ ThermalCamera::ThermalCamera(const ThermalCameraParams& params, double air_tempe
       noise_(seed),
       bolometer_(params.time_constant_s),
       texture_(seed ^ 0x7E47E47EULL, kTextureOctaves),
-      detail_(seed ^ 0xDE7A11EDULL, kDetailOctaves),
+      detail_(seed ^ 0xDE7A11EDULL, kDetailOctaves, std::move(geom_surfaces), DetailScales(geom_materials_)),
       rng_(seed ^ 0xF1F1F1ULL),
       next_ffc_ns_(params.ffc_period_s > 0 ? ToNanoseconds(params.ffc_period_s) : INT64_MAX) {
   const int W = params.intrinsics.width, H = params.intrinsics.height;
@@ -111,43 +128,49 @@ void ThermalCamera::ForceFfc(std::int64_t t_ns) {
 }
 
 cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const cv::Mat& normalized,
-                              const Eigen::Isometry3d& T_W_C) const {
+                              const Eigen::Isometry3d& T_W_C) {
   const int W = ids.cols, H = ids.rows, n_materials = static_cast<int>(geom_materials_.size());
-  // Per geom: whether its material has detail (ids outside: background).
-  std::vector<unsigned char> detailed(n_materials);
-  for (int g = 0; g < n_materials; ++g) detailed[g] = geom_materials_[g].detail_amplitude_K > 0.0;
-  if (std::find(detailed.begin(), detailed.end(), 1) == detailed.end()) return cv::Mat();
-  auto has_detail = [&](int id) { return id >= 0 && id < n_materials && detailed[id]; };
-  // World points of the pixels on detailed surfaces (only those are read:
-  // SurfaceFootprint reads neighbours on the same surface).
-  cv::Mat p_W(H, W, CV_32FC3);
+  // Per geom: its detail's lattice (0: no detail; ids outside: background).
+  std::vector<float> scale(n_materials, 0.0f);
+  for (int g = 0; g < n_materials; ++g)
+    if (geom_materials_[g].detail_amplitude_K > 0.0) scale[g] = static_cast<float>(geom_materials_[g].detail_scale_m);
+  if (std::find_if(scale.begin(), scale.end(), [](float s) { return s > 0.0f; }) == scale.end()) return cv::Mat();
+  auto has_detail = [&](int id) { return id >= 0 && id < n_materials && scale[id] > 0.0f; };
+  // The points in C of the pixels on detailed surfaces (only those are
+  // read: the footprint reads neighbours on the same surface).
+  cv::Mat p_C(H, W, CV_32FC3);
   bool any = false;
   for (int v = 0; v < H; ++v) {
     const int* id_row = ids.ptr<int>(v);
+    const float* depth_row = depth_m.ptr<float>(v);
+    const cv::Vec2f* ray_row = normalized.ptr<cv::Vec2f>(v);
+    cv::Vec3f* p_row = p_C.ptr<cv::Vec3f>(v);
     for (int u = 0; u < W; ++u) {
       if (!has_detail(id_row[u])) continue;
       any = true;
-      const cv::Vec2f x_n = normalized.at<cv::Vec2f>(v, u);
-      const Eigen::Vector3f p = (T_W_C * (depth_m.at<float>(v, u) * Eigen::Vector3d(x_n[0], x_n[1], 1.0))).cast<float>();
-      p_W.at<cv::Vec3f>(v, u) = {p.x(), p.y(), p.z()};
+      p_row[u] = depth_row[u] * cv::Vec3f(ray_row[u][0], ray_row[u][1], 1.0f);
     }
   }
   cv::Mat detail = cv::Mat::zeros(H, W, CV_32F);
   if (!any) return detail;
-  ValueNoise3::Cache detail_cache;  // neighbouring pixels share lattice cells
-  for (int v = 0; v < H; ++v)
-    for (int u = 0; u < W; ++u) {
-      const int id = ids.at<int>(v, u);
-      if (!has_detail(id)) continue;
-      const double s = SurfaceFootprint<cv::Vec3f>(ids, p_W, v, u);
-      if (!std::isfinite(s) || s <= 0.0) continue;
-      const double scale = geom_materials_[id].detail_scale_m;
-      const double octaves = ResolvedOctaves(scale, s);
-      if (octaves <= 0.0) continue;
-      const cv::Vec3f p = p_W.at<cv::Vec3f>(v, u);
-      detail.at<float>(v, u) =
-          static_cast<float>(detail_(Eigen::Vector3d(p[0], p[1], p[2]) / scale, octaves, &detail_cache) / 0.3);
+  detail_.BeginFrame(T_W_C);
+  cv::parallel_for_(cv::Range(0, H), [&](const cv::Range& rows) {
+    SurfaceDetail::Sampler sample(detail_);
+    for (int v = rows.start; v < rows.end; ++v) {
+      const int* id_row = ids.ptr<int>(v);
+      const cv::Vec3f* p_row = p_C.ptr<cv::Vec3f>(v);
+      float* out = detail.ptr<float>(v);
+      for (int u = 0; u < W; ++u) {
+        const int id = id_row[u];
+        if (!has_detail(id)) continue;
+        const float s_sq = SquaredSurfaceFootprint<cv::Vec3f>(ids, p_C, v, u);
+        if (!std::isfinite(s_sq) || s_sq <= 0.0f) continue;
+        const float octaves = ResolvedOctaves(scale[id], s_sq);
+        if (octaves <= 0.0f) continue;
+        out[u] = sample(id, Eigen::Vector3f(p_row[u][0], p_row[u][1], p_row[u][2]), octaves);
+      }
     }
+  }, kParallelStripes);
   return detail;
 }
 
@@ -238,8 +261,8 @@ cv::Mat ThermalCamera::SurfaceTexture(const cv::Mat& ids, const cv::Mat& depth, 
       const int id = grid_ids.at<int>(gy, gx);
       const double scale = id >= 0 && id < static_cast<int>(geom_materials_.size())
                                ? geom_materials_[id].texture_scale_m : 1.0;
-      const double footprint = SurfaceFootprint<cv::Vec3d>(grid_ids, grid_W, gy, gx);
-      const double octaves = std::isfinite(footprint) ? ResolvedOctaves(scale, footprint) : kTextureOctaves;
+      const double footprint_sq = SquaredSurfaceFootprint<cv::Vec3d>(grid_ids, grid_W, gy, gx);
+      const double octaves = std::isfinite(footprint_sq) ? ResolvedOctaves(scale, footprint_sq) : kTextureOctaves;
       const cv::Vec3d q = grid_W.at<cv::Vec3d>(gy, gx);
       coarse.at<float>(gy, gx) = static_cast<float>(
           texture_(Eigen::Vector3d(q[0], q[1], q[2]) / scale, std::clamp(octaves, 0.0, double(kTextureOctaves)), &cache) /

@@ -10,6 +10,7 @@
 //            octaves, s the pixel's footprint on the surface (m/px), so that
 //            an octave of lattice spacing L is whole while L ≥ 4·s and gone
 //            at L = 2·s: detail appears as the camera closes in, never aliases
+//            (baked onto the surfaces once: sim/surface_detail.h)
 //   L      = ε·B(T) + (1 − ε)·B(T_background)               in-band radiance
 //   L      ← G_σ ∗ L, then the bolometer's lag y(t) = ∫(1/τ)e^(−s/τ)·L(t − s) ds
 //            (optics_blur_sigma_px, time_constant_s: sim/image_motion.h)
@@ -35,6 +36,7 @@
 #include "sim/image_motion.h"
 #include "sim/image_noise.h"
 #include "sim/procedural_noise.h"
+#include "sim/surface_detail.h"
 #include "sim/visible_camera.h"
 
 namespace murk::sim {
@@ -44,9 +46,12 @@ double BandRadiance(double temperature_c);
 
 class ThermalCamera {
  public:
-  /// `geom_materials[g]`: the thermal material of model geom g.
+  /// `geom_materials[g]`: the thermal material of model geom g;
+  /// `geom_surfaces[g]`: its surface, for baking its detail (missing or
+  /// kOther: the detail is evaluated per pixel).
   ThermalCamera(const ThermalCameraParams& params, double air_temperature_c,
-                std::vector<ThermalMaterial> geom_materials, std::uint64_t seed);
+                std::vector<ThermalMaterial> geom_materials, std::vector<GeomSurface> geom_surfaces,
+                std::uint64_t seed);
 
   const CameraGeometry& geometry() const { return geometry_; }
   const ThermalCameraParams& params() const { return params_; }
@@ -93,7 +98,7 @@ class ThermalCamera {
   /// unit σ; `normalized` holds those pixels' rays (x_n, y_n).  Empty when
   /// no material has detail.
   cv::Mat Detail(const cv::Mat& ids, const cv::Mat& depth_m, const cv::Mat& normalized,
-                 const Eigen::Isometry3d& T_W_C) const;
+                 const Eigen::Isometry3d& T_W_C);
 
   ThermalCameraParams params_;
   double air_temperature_c_;
@@ -102,7 +107,7 @@ class ThermalCamera {
   NoiseTable noise_;
   Bolometer bolometer_;
   ValueNoise3 texture_;
-  ValueNoise3 detail_;
+  SurfaceDetail detail_;
   std::mt19937_64 rng_;
   cv::Mat fpn_gain_, fpn_offset_;  // CV_32F, fixed for the run
   double drift_offset_{0.0};

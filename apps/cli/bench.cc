@@ -180,7 +180,8 @@ class RenderBench {
         std::vector<ThermalMaterial> per_geom;
         for (int g = 0; g < loop_.world().geom_count(); ++g)
           per_geom.push_back(scenario_.materials.Find(loop_.world().GeomMaterial(g)));
-        sim::ThermalCamera camera(rig_.thermal, scenario_.materials.air_temperature_c, std::move(per_geom), 1);
+        sim::ThermalCamera camera(rig_.thermal, scenario_.materials.air_temperature_c, std::move(per_geom),
+                                  sim::GeomSurfaces(loop_.world()), 1);
         cv::Mat ids, depth;
         bare_.RenderGeomIds(model(), data(), RenderViewOf(camera.geometry(), rig_.thermal.mount), &ids, &depth);
         const sim::ImagingConditions c = Conditions(rig_.thermal.mount);

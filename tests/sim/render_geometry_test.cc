@@ -126,7 +126,7 @@ TEST(RenderGeometry, TheThermalImageEdgeLiesWhereTheModelProjectsIt) {
   const ThermalCameraParams tp = testing::NoiselessThermal(kThermal);
   const std::vector<ThermalMaterial> per_geom = testing::BoardMaterials(world);
   for (double y : {0.0, 0.4, -0.6}) {
-    ThermalCamera camera(tp, 18.0, per_geom, 2);
+    ThermalCamera camera(tp, 18.0, per_geom, GeomSurfaces(world), 2);
     ImagingConditions c;
     c.T_W_C = FacingSeam(y);
     RenderView view = camera.geometry().render_view();

@@ -49,7 +49,7 @@ TEST(ThermalCamera, CountsIncreaseMonotonicallyWithTemperature) {
     p.netd_K = 0;
     p.reference_counts = 2000;  // room for 150 °C in 14 bits
     p.counts_per_K = 20;
-    ThermalCamera cam(p, 18.0, {Flat(t)}, 1);
+    ThermalCamera cam(p, 18.0, {Flat(t)}, {}, 1);
     UniformScene s(cam);
     const double c = MeanCounts(cam.Form(s.ids, s.depth, {}, 0).image);
     EXPECT_GT(c, previous) << t;
@@ -59,7 +59,7 @@ TEST(ThermalCamera, CountsIncreaseMonotonicallyWithTemperature) {
 
 TEST(ThermalCamera, TemporalNoiseMatchesNetd) {
   ThermalCameraParams p = Small();
-  ThermalCamera cam(p, 18.0, {Flat(p.reference_temperature_c)}, 7);
+  ThermalCamera cam(p, 18.0, {Flat(p.reference_temperature_c)}, {}, 7);
   UniformScene s(cam);
   const int frames = 200;
   cv::Mat sum = cv::Mat::zeros(p.intrinsics.height, p.intrinsics.width, CV_64F), sum_sq = sum.clone();
@@ -81,7 +81,7 @@ TEST(ThermalCamera, FlatFieldCorrectionFreezesFlaggedFramesAndResetsDrift) {
   p.ffc_period_s = 1.0;
   p.ffc_duration_s = 0.4;
   p.drift_counts_per_rt_s = 50.0;  // visible drift
-  ThermalCamera cam(p, 18.0, {Flat(25.0)}, 3);
+  ThermalCamera cam(p, 18.0, {Flat(25.0)}, {}, 3);
   UniformScene s(cam);
   Image before;
   int frozen = 0;
@@ -109,7 +109,7 @@ TEST(ThermalCamera, FlatFieldCorrectionFreezesFlaggedFramesAndResetsDrift) {
 // forms a frame (not flagged) and freezes from then on.
 TEST(ThermalCamera, FfcBeforeTheFirstFrameFormsAFrame) {
   ThermalCameraParams p = Small();
-  ThermalCamera cam(p, 18.0, {Flat(25.0)}, 3);
+  ThermalCamera cam(p, 18.0, {Flat(25.0)}, {}, 3);
   UniformScene s(cam);
   cam.ForceFfc(0);
   EXPECT_FALSE(cam.Frozen(0));
@@ -124,11 +124,19 @@ TEST(ThermalCamera, FfcBeforeTheFirstFrameFormsAFrame) {
 
 
 // The raw counts of a noise-free Small() camera facing a wall of material
-// `m` at `depth_m`, moved sideways by `shift_m`.
-cv::Mat WallCounts(const ThermalMaterial& m, double depth_m, double shift_m) {
+// `m` at `depth_m`, moved sideways by `shift_m`: the wall a plane whose
+// detail is baked, or (`baked` false) a surface without a chart, whose
+// detail is evaluated per pixel.
+cv::Mat WallCounts(const ThermalMaterial& m, double depth_m, double shift_m, bool baked = true) {
   ThermalCameraParams p = Small();
   p.netd_K = 0;
-  ThermalCamera cam(p, 18.0, {m}, 5);
+  GeomSurface wall;
+  if (baked) {
+    wall.shape = GeomSurface::Shape::kPlane;
+    wall.T_W_G.translation() = Eigen::Vector3d(0.0, 0.0, depth_m);
+    wall.size = {10.0, 10.0, 0.1};
+  }
+  ThermalCamera cam(p, 18.0, {m}, {wall}, 5);
   UniformScene s(cam);
   s.depth.setTo(depth_m);
   ImagingConditions c;
@@ -146,19 +154,28 @@ TEST(ThermalCamera, SurfaceDetailIsFixedToTheWallAndFadesWhereThePixelCannotReso
   ThermalMaterial m = Flat(p.reference_temperature_c);
   m.detail_amplitude_K = 0.5;
   m.detail_scale_m = 0.1;
-  auto form = [&](double depth_m, double shift_m) { return WallCounts(m, depth_m, shift_m); };
-  cv::Scalar mean, sd;
-  cv::meanStdDev(form(3.0, 0.0), mean, sd);
-  EXPECT_LT(sd[0], 0.5) << "unresolved detail must not alias";
-  const cv::Mat near = form(0.5, 0.0);
-  cv::meanStdDev(near, mean, sd);
-  EXPECT_GT(sd[0], 0.1 * m.detail_amplitude_K * p.counts_per_K);
-  const double std_near = sd[0];
-  const cv::Mat moved = form(0.5, 0.5 / 60.0);
-  const cv::Rect inner(2, 2, near.cols - 5, near.rows - 4);
-  double max_diff;
-  cv::minMaxLoc(cv::abs(moved(inner) - near(inner + cv::Point(1, 0))), nullptr, &max_diff);
-  EXPECT_LT(max_diff, 0.1 * std_near) << "std " << std_near;
+  for (bool baked : {true, false}) {
+    auto form = [&](double depth_m, double shift_m) { return WallCounts(m, depth_m, shift_m, baked); };
+    cv::Scalar mean, sd;
+    cv::meanStdDev(form(3.0, 0.0), mean, sd);
+    EXPECT_LT(sd[0], 0.5) << "unresolved detail must not alias; baked " << baked;
+    const cv::Mat near = form(0.5, 0.0);
+    cv::meanStdDev(near, mean, sd);
+    EXPECT_GT(sd[0], 0.1 * m.detail_amplitude_K * p.counts_per_K) << "baked " << baked;
+    const double std_near = sd[0];
+    const cv::Mat moved = form(0.5, 0.5 / 60.0);
+    const cv::Rect inner(2, 2, near.cols - 5, near.rows - 4);
+    double max_diff;
+    cv::minMaxLoc(cv::abs(moved(inner) - near(inner + cv::Point(1, 0))), nullptr, &max_diff);
+    EXPECT_LT(max_diff, 0.1 * std_near) << "std " << std_near << "; baked " << baked;
+  }
+  // The bake is the noise: the two images agree within a few per cent of
+  // the detail's contrast.
+  cv::Scalar mean, sd, diff_mean, diff_sd;
+  const cv::Mat baked = WallCounts(m, 0.5, 0.0, true), evaluated = WallCounts(m, 0.5, 0.0, false);
+  cv::meanStdDev(evaluated, mean, sd);
+  cv::meanStdDev(baked - evaluated, diff_mean, diff_sd);
+  EXPECT_LT(diff_sd[0], 0.05 * sd[0]);
 }
 
 // The temperature texture is computed on a camera-fixed grid of 4 pixels;

@@ -66,7 +66,7 @@ TEST(Fog, VisibleContrastFollowsBeerLambertThermalStays) {
   Renderer renderer(world.model(), 400, 400, false);
   for (double d : {2.0, 5.0, 10.0}) {
     VisibleCamera clear_cam(LinearCamera(), 1), foggy_cam(LinearCamera(), 1);
-    ThermalCamera clear_t(tp, 18.0, per_geom, 2), foggy_t(tp, 18.0, per_geom, 2);
+    ThermalCamera clear_t(tp, 18.0, per_geom, GeomSurfaces(world), 2), foggy_t(tp, 18.0, per_geom, GeomSurfaces(world), 2);
     ImagingConditions clear, foggy;
     clear.T_W_C = foggy.T_W_C = FacingBoard(d);
     foggy.fog = &fog;
