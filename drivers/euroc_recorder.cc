@@ -28,14 +28,14 @@ void WriteEurocGroundTruthHeader(std::FILE* f) {
       f);
 }
 
-void WriteEurocGroundTruthRow(std::FILE* f, const GroundTruthSample& g) {
+void WriteEurocGroundTruthRow(std::FILE* f, const GroundTruthSample& g, int digits) {
   const VehicleState& s = g.state;
   std::fprintf(f,
-               "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
-               "%.17g\n",
-               static_cast<long long>(s.t_ns), s.p_W_B.x(), s.p_W_B.y(), s.p_W_B.z(), s.q_W_B.w(), s.q_W_B.x(),
-               s.q_W_B.y(), s.q_W_B.z(), s.v_W.x(), s.v_W.y(), s.v_W.z(), g.gyro_bias.x(), g.gyro_bias.y(),
-               g.gyro_bias.z(), g.accel_bias.x(), g.accel_bias.y(), g.accel_bias.z());
+               "%lld,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g\n",
+               static_cast<long long>(s.t_ns), digits, s.p_W_B.x(), digits, s.p_W_B.y(), digits, s.p_W_B.z(), digits,
+               s.q_W_B.w(), digits, s.q_W_B.x(), digits, s.q_W_B.y(), digits, s.q_W_B.z(), digits, s.v_W.x(), digits,
+               s.v_W.y(), digits, s.v_W.z(), digits, g.gyro_bias.x(), digits, g.gyro_bias.y(), digits,
+               g.gyro_bias.z(), digits, g.accel_bias.x(), digits, g.accel_bias.y(), digits, g.accel_bias.z());
 }
 
 void WriteEurocImuHeader(std::FILE* f) {
@@ -45,9 +45,9 @@ void WriteEurocImuHeader(std::FILE* f) {
       f);
 }
 
-void WriteEurocImuRow(std::FILE* f, const ImuSample& m) {
-  std::fprintf(f, "%lld,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", static_cast<long long>(m.t_ns), m.omega_B.x(),
-               m.omega_B.y(), m.omega_B.z(), m.f_B.x(), m.f_B.y(), m.f_B.z());
+void WriteEurocImuRow(std::FILE* f, const ImuSample& m, int digits) {
+  std::fprintf(f, "%lld,%.*g,%.*g,%.*g,%.*g,%.*g,%.*g\n", static_cast<long long>(m.t_ns), digits, m.omega_B.x(), digits,
+               m.omega_B.y(), digits, m.omega_B.z(), digits, m.f_B.x(), digits, m.f_B.y(), digits, m.f_B.z());
 }
 
 EurocRecorder::EurocRecorder(const fs::path& dir, const SensorCalibration& calibration)

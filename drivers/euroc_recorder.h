@@ -36,13 +36,19 @@ class EurocRecorder : public SensorRecorder {
   File truth_;
 };
 
+/// Significant digits of the rows below: a recording's, which a replay
+/// reads back bit for bit, and a run folder's, to be read by eye and by
+/// evaluation (0.1 µm at 100 m; 1e-9 of a reading).
+constexpr int kExactDigits = 17;
+constexpr int kRunFolderDigits = 9;
+
 /// EuRoC's ground-truth rows (state_groundtruth_estimate0/data.csv and a
 /// simulated run's groundtruth.csv): t [ns], p (m), q (w x y z), v (m/s),
-/// b_g (rad/s), b_a (m/s²), numbers to 17 digits.
+/// b_g (rad/s), b_a (m/s²), numbers to `digits` significant digits.
 void WriteEurocGroundTruthHeader(std::FILE* f);
-void WriteEurocGroundTruthRow(std::FILE* f, const GroundTruthSample& s);
+void WriteEurocGroundTruthRow(std::FILE* f, const GroundTruthSample& s, int digits = kExactDigits);
 /// EuRoC's IMU rows (imu0/data.csv and a run's imu.csv): t [ns], ω (rad/s), f (m/s²).
 void WriteEurocImuHeader(std::FILE* f);
-void WriteEurocImuRow(std::FILE* f, const ImuSample& s);
+void WriteEurocImuRow(std::FILE* f, const ImuSample& s, int digits = kExactDigits);
 
 }  // namespace murk::drivers

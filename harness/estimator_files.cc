@@ -75,8 +75,11 @@ void WriteSampleFrame(const std::filesystem::path& frames_dir, CameraId camera, 
                       const cv::Mat& mask) {
   char name[64];
   std::snprintf(name, sizeof name, "%s_%08.3f.png", NameOf(camera), t_s);
-  cv::imwrite((frames_dir / name).string(), view);
-  if (!mask.empty()) cv::imwrite((frames_dir / ("mask_" + std::string(name))).string(), mask);
+  // A few frames a flight: the slowest, smallest PNG (OpenCV's default is
+  // the fastest).
+  const std::vector<int> smallest = {cv::IMWRITE_PNG_COMPRESSION, 9};
+  cv::imwrite((frames_dir / name).string(), view, smallest);
+  if (!mask.empty()) cv::imwrite((frames_dir / ("mask_" + std::string(name))).string(), mask, smallest);
 }
 
 }  // namespace murk

@@ -98,10 +98,10 @@ class FlightFiles {
   }
   void Write(const GroundTruthRow& g) {
     const VehicleState& s = g.truth.state;
-    drivers::WriteEurocGroundTruthRow(gt_csv_.get(), g.Sample());
+    drivers::WriteEurocGroundTruthRow(gt_csv_.get(), g.Sample(), drivers::kRunFolderDigits);
     WriteTumRow(gt_tum_.get(), s.t_ns, s.p_W_B, s.q_W_B);
   }
-  void Write(const ImuSample& m) { drivers::WriteEurocImuRow(imu_csv_.get(), m); }
+  void Write(const ImuSample& m) { drivers::WriteEurocImuRow(imu_csv_.get(), m, drivers::kRunFolderDigits); }
   void Close() {
     gt_csv_.reset();
     gt_tum_.reset();

@@ -35,4 +35,4 @@ mission:
     - {position_m: [40.0, 0.0, 1.2]}
     - {position_m: [50.0, 0.0, 1.2], hold_s: 2.0}
 output:
-  frames_every_s: 5.0
+  frames_every_s: 15.0          # 8 sample frames per camera, the report's rows

@@ -35,4 +35,4 @@ mission:
     - {position_m: [11.0, 0.0, 1.5], hold_s: 1.0}
     - {position_m: [20.0, 0.0, 1.5], hold_s: 2.0}
 output:
-  frames_every_s: 5.0
+  frames_every_s: 8.0           # 8 sample frames per camera, the report's rows
