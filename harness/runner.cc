@@ -10,7 +10,6 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 #include <stdexcept>
 #include <vector>
 
@@ -26,6 +25,7 @@
 #include "harness/flight_loop.h"
 #include "harness/replay.h"
 #include "harness/trajectory_metrics.h"
+#include "harness/video_file.h"
 #include "sim/image_view.h"
 
 namespace murk {
@@ -118,7 +118,7 @@ class FlightFiles {
 // time, the estimate's error and the safety monitor's mode.  The video is
 // composed and encoded on a lane of its own (with more than one thread),
 // off the frame consumer that feeds the filter; H.264 in MP4, which
-// browsers play.
+// browsers play (harness/video_file.h).
 class RunMedia {
  public:
   RunMedia(const Scenario& scenario, const fs::path& dir, bool concurrent)
@@ -159,7 +159,7 @@ class RunMedia {
   /// Encodes what is queued and closes the video.
   void Close() {
     video_lane_.Finish();
-    video_.release();
+    if (video_) video_->Close();
   }
 
  private:
@@ -182,18 +182,13 @@ class RunMedia {
     if (params().video_scale < 1.0)
       cv::resize(cv::Mat(panel), panel, cv::Size(), params().video_scale, params().video_scale, cv::INTER_AREA);
     cv::vconcat(panel, StatusStrip(panel.cols, t_ns, error_m, mode), panel);
-    if (!video_.isOpened()) {
+    if (!video_) {
       video_size_ = panel.size();  // the first frame's (the thermal view may join later)
-      // H.264 (Debian's FFmpeg has it); MPEG-4 part 2 where it is missing
-      // (a larger file that browsers do not play).
-      const std::string path = (dir_ / "video.mp4").string();
       const double fps = std::min(params().video_rate_hz, scenario_.params.sensors.visible.rate_hz);
-      if (!video_.open(path, cv::VideoWriter::fourcc('a', 'v', 'c', '1'), fps, video_size_) &&
-          !video_.open(path, cv::VideoWriter::fourcc('m', 'p', '4', 'v'), fps, video_size_))
-        throw std::runtime_error(path + ": OpenCV cannot encode an MP4 video here; set output.video=false");
+      video_ = std::make_unique<VideoFile>((dir_ / "video.mp4").string(), fps, video_size_);
     }
     if (panel.size() != video_size_) cv::resize(cv::Mat(panel), panel, video_size_);
-    video_.write(panel);
+    video_->Write(panel);
   }
 
   // The view in colour, where the mask excludes tinted red.
@@ -227,7 +222,7 @@ class RunMedia {
   std::int64_t next_video_ns_{0};                   // the next video frame's exposure
   cv::Mat thermal_view_, thermal_mask_;             // the latest thermal frame
   // Touched only by the lane's tasks:
-  cv::VideoWriter video_;
+  std::unique_ptr<VideoFile> video_;
   cv::Size video_size_;
   SerialWorker video_lane_;  // last: it finishes its tasks before the members above go
 };
