@@ -84,6 +84,17 @@ Renderer::Renderer(const mjModel* model, int max_width, int max_height, bool sha
   mjr_defaultContext(&r.context);
   mjr_makeContext(r.model, &r.context, mjFONTSCALE_100);
   r.context_made = true;
+  // Textures from the nearest mip level, bilinear within it, not blended
+  // between two (MuJoCo's trilinear GL_LINEAR_MIPMAP_LINEAR): texture
+  // sampling is over half of llvmpipe's cost for the textured mine, and
+  // this takes a mine frame from 17.1 to 14.2 ms.  The images differ only
+  // in bands where the level changes (mean |Δ| 0.0013 at one pose; the
+  // floor's spectrum within 9 % in every band: docs/performance.md).
+  for (int t = 0; t < r.context.ntexture; ++t) {
+    const GLenum target = r.context.textureType[t] == mjTEXTURE_2D ? GL_TEXTURE_2D : GL_TEXTURE_CUBE_MAP;
+    glBindTexture(target, r.context.texture[t]);
+    glTexParameteri(target, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+  }
   mjr_setBuffer(mjFB_OFFSCREEN, &r.context);
   if (r.context.currentBuffer != mjFB_OFFSCREEN)
     throw MujocoError("mujoco: the offscreen framebuffer is not supported by this OpenGL");
