@@ -30,7 +30,6 @@ inline int Floor(float x) {
 struct SurfaceDetail::Chart {
   int geom;
   int face;
-  double scale;
   std::array<float, 8> inverse_spacing;  // 1/h_k for level k = 1…8 (index k − 1)
 
   /// The chart's point (a, b) in the geom's frame.
@@ -116,7 +115,7 @@ SurfaceDetail::SurfaceDetail(std::uint64_t seed, int octaves, std::vector<GeomSu
     if (faces == 0 || scale_m_[g] <= 0.0) continue;
     gc.first_chart = static_cast<int>(charts_.size());
     for (int f = 0; f < faces; ++f) {
-      Chart c{static_cast<int>(g), f, scale_m_[g], {}};
+      Chart c{static_cast<int>(g), f, {}};
       for (int k = 1; k <= 8; ++k)
         c.inverse_spacing[static_cast<std::size_t>(k - 1)] =
             static_cast<float>(std::ldexp(1.0, k - 1) * kNodesPerCell / scale_m_[g]);
@@ -151,10 +150,10 @@ void SurfaceDetail::Trim() {
   }
 }
 
-float SurfaceDetail::Evaluate(int geom, const Eigen::Vector3d& p_W, double octaves) const {
-  const double scale = scale_m_[static_cast<std::size_t>(geom)];
+float SurfaceDetail::Evaluate(int geom, const Eigen::Vector3d& p_W, double octaves, ValueNoise3::Cache* cache) const {
+  const double scale = scale_m(geom);
   if (scale <= 0.0) return 0.0f;
-  return static_cast<float>(noise_(p_W / scale, std::clamp(octaves, 0.0, double(octaves_))) / kNoiseSigma);
+  return static_cast<float>(noise_(p_W / scale, std::clamp(octaves, 0.0, double(octaves_)), cache) / kNoiseSigma);
 }
 
 SurfaceDetail::Sampler::Sampler(SurfaceDetail& detail) : detail_(detail) {
@@ -164,14 +163,7 @@ SurfaceDetail::Sampler::Sampler(SurfaceDetail& detail) : detail_(detail) {
 float SurfaceDetail::Sampler::operator()(int geom, const Eigen::Vector3f& p_C, float octaves) {
   const GeomCharts& gc = detail_.geoms_[static_cast<std::size_t>(geom)];
   const int n_octaves = detail_.octaves_;
-  if (gc.first_chart < 0) {
-    const double scale = detail_.scale_m_[static_cast<std::size_t>(geom)];
-    if (scale <= 0.0) return 0.0f;
-    const Eigen::Vector3d p_W = detail_.T_W_C_ * p_C.cast<double>();
-    return static_cast<float>(
-        detail_.noise_(p_W / scale, std::clamp(double(octaves), 0.0, double(n_octaves)), &direct_cache_) /
-        kNoiseSigma);
-  }
+  if (gc.first_chart < 0) return detail_.Evaluate(geom, detail_.T_W_C_ * p_C.cast<double>(), octaves, &direct_cache_);
   // The chart the point lies on, and its parameters there.
   const Eigen::Vector3f q = gc.R_G_C * p_C + gc.t_G_C;
   int chart = gc.first_chart;
@@ -241,7 +233,7 @@ void SurfaceDetail::Bake(const TileKey& key, Tile& tile) const {
       const double a = (key.ti * kTileCells + ii) * h, b = (key.tj * kTileCells + jj) * h;
       const Eigen::Vector3d p_W = gc.surface.T_W_G * c.Point(gc.surface.shape, gc.surface.size, a, b);
       tile.node[static_cast<std::size_t>(jj * kNodes + ii)] =
-          static_cast<float>(noise_(p_W / c.scale, key.level, &cache) / kNoiseSigma);
+          static_cast<float>(noise_(p_W / scale_m_[static_cast<std::size_t>(c.geom)], key.level, &cache) / kNoiseSigma);
     }
 }
 

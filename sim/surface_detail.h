@@ -84,9 +84,14 @@ class SurfaceDetail {
   /// tiles past the budget, least recently used first.  Not while a
   /// Sampler samples.
   void BeginFrame(const Eigen::Isometry3d& T_W_C);
-  /// n_d at p_W evaluated from the noise (no chart): the reference the
-  /// bake is tested against.
-  float Evaluate(int geom, const Eigen::Vector3d& p_W, double octaves) const;
+  /// n_d at p_W evaluated from the noise (no chart): for the geoms without
+  /// charts, and the reference the bake is tested against.  `cache` (may be
+  /// null) is carried from one sample to the next, as ValueNoise3's.
+  float Evaluate(int geom, const Eigen::Vector3d& p_W, double octaves, ValueNoise3::Cache* cache = nullptr) const;
+  /// The lattice of geom g's detail, m (0: no detail, or no such geom).
+  double scale_m(int geom) const {
+    return geom >= 0 && geom < static_cast<int>(scale_m_.size()) ? scale_m_[static_cast<std::size_t>(geom)] : 0.0;
+  }
 
   /// Samples of the detail for one thread.  Samplers on several threads may
   /// sample at once: a tile is baked under a lock by whichever needs it

@@ -131,11 +131,11 @@ cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const 
                               const Eigen::Isometry3d& T_W_C) {
   const int W = ids.cols, H = ids.rows, n_materials = static_cast<int>(geom_materials_.size());
   // Per geom: its detail's lattice (0: no detail; ids outside: background).
-  std::vector<float> scale(n_materials, 0.0f);
-  for (int g = 0; g < n_materials; ++g)
-    if (geom_materials_[g].detail_amplitude_K > 0.0) scale[g] = static_cast<float>(geom_materials_[g].detail_scale_m);
-  if (std::find_if(scale.begin(), scale.end(), [](float s) { return s > 0.0f; }) == scale.end()) return cv::Mat();
-  auto has_detail = [&](int id) { return id >= 0 && id < n_materials && scale[id] > 0.0f; };
+  auto scale = [&](int id) { return static_cast<float>(detail_.scale_m(id)); };
+  auto has_detail = [&](int id) { return scale(id) > 0.0f; };
+  bool some = false;
+  for (int g = 0; g < n_materials; ++g) some = some || has_detail(g);
+  if (!some) return cv::Mat();
   // The points in C of the pixels on detailed surfaces (only those are
   // read: the footprint reads neighbours on the same surface).
   cv::Mat p_C(H, W, CV_32FC3);
@@ -165,7 +165,7 @@ cv::Mat ThermalCamera::Detail(const cv::Mat& ids, const cv::Mat& depth_m, const 
         if (!has_detail(id)) continue;
         const float s_sq = SquaredSurfaceFootprint<cv::Vec3f>(ids, p_C, v, u);
         if (!std::isfinite(s_sq) || s_sq <= 0.0f) continue;
-        const float octaves = ResolvedOctaves(scale[id], s_sq);
+        const float octaves = ResolvedOctaves(scale(id), s_sq);
         if (octaves <= 0.0f) continue;
         out[u] = sample(id, Eigen::Vector3f(p_row[u][0], p_row[u][1], p_row[u][2]), octaves);
       }
